@@ -1,0 +1,342 @@
+"""The whole landing scenario as frozen, validated dataclasses; TOML load and dump.
+
+Every section validates itself in ``__post_init__`` and raises ``ConfigError``
+naming the field (``section.key``) and what is allowed. No global mutable
+defaults: every default is an immutable literal.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration value that is not allowed; the message names the field."""
+
+
+def _finite(section: str, name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{section}.{name}: expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{section}.{name}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _positive(section: str, name: str, value: Any) -> None:
+    if _finite(section, name, value) <= 0:
+        raise ConfigError(f"{section}.{name}: must be > 0, got {value!r}")
+
+
+def _nonneg(section: str, name: str, value: Any) -> None:
+    if _finite(section, name, value) < 0:
+        raise ConfigError(f"{section}.{name}: must be >= 0, got {value!r}")
+
+
+def _in_range(section: str, name: str, value: Any, lo: float, hi: float, *, lo_open=False) -> None:
+    v = _finite(section, name, value)
+    ok = (v > lo if lo_open else v >= lo) and v <= hi
+    if not ok:
+        left = "(" if lo_open else "["
+        raise ConfigError(f"{section}.{name}: must be in {left}{lo}, {hi}], got {value!r}")
+
+
+def _choice(section: str, name: str, value: Any, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ConfigError(
+            f"{section}.{name}: got {value!r}; allowed: {', '.join(repr(a) for a in allowed)}"
+        )
+
+
+def _int(section: str, name: str, value: Any, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{section}.{name}: must be an integer >= {minimum}, got {value!r}")
+
+
+PROFILES = ("sum_of_sines", "sine", "still")
+SENSORS = ("vision", "synthetic")
+SCHEMES = ("etac", "ttac", "etc")
+FLOW_METHODS = ("lk_similarity", "dis_affine", "registration")
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """The MuJoCo scene and the control period (DESIGN.md section 1-2)."""
+
+    model_path: str = "models/scene.xml"
+    control_dt_s: float = 0.01
+
+    def __post_init__(self):
+        _positive("scene", "control_dt_s", self.control_dt_s)
+        if not isinstance(self.model_path, str) or not self.model_path:
+            raise ConfigError(f"scene.model_path: expected a file path, got {self.model_path!r}")
+
+
+@dataclass(frozen=True)
+class PlatformConfig:
+    """The heaving deck: profile name, its seed and shape (paper section IV)."""
+
+    profile: str = "sum_of_sines"
+    seed: int = 0
+    amplitude_m: float = 0.5
+    n_components: int = 10
+    omega_min_rad_s: float = 0.1
+    omega_max_rad_s: float = 1.0
+    sine_omega_rad_s: float = 0.6
+
+    def __post_init__(self):
+        _choice("platform", "profile", self.profile, PROFILES)
+        _int("platform", "seed", self.seed, 0)
+        _nonneg("platform", "amplitude_m", self.amplitude_m)
+        _int("platform", "n_components", self.n_components, 1)
+        _positive("platform", "omega_min_rad_s", self.omega_min_rad_s)
+        _positive("platform", "omega_max_rad_s", self.omega_max_rad_s)
+        if self.omega_max_rad_s < self.omega_min_rad_s:
+            raise ConfigError("platform.omega_max_rad_s: must be >= platform.omega_min_rad_s")
+        _positive("platform", "sine_omega_rad_s", self.sine_omega_rad_s)
+
+
+@dataclass(frozen=True)
+class GroundEffectConfig:
+    """Sanchez-Cuevas ground effect applied inside the physics (DESIGN.md section 2)."""
+
+    enabled: bool = True
+    k_b: float = 2.0
+    max_factor: float = 1.8
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, bool):
+            raise ConfigError(f"ground_effect.enabled: expected true or false, got {self.enabled!r}")
+        _nonneg("ground_effect", "k_b", self.k_b)
+        _in_range("ground_effect", "max_factor", self.max_factor, 1.0, 10.0)
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """Inner loop gains and end-of-run limits."""
+
+    attitude_kp: float = 40.0
+    attitude_kd: float = 8.0
+    yaw_kp: float = 4.0
+    yaw_kd: float = 1.0
+    lateral_hold_gain: float = 1.0
+    lateral_hold: bool = True
+    tipover_deg: float = 60.0
+
+    def __post_init__(self):
+        for n in ("attitude_kp", "attitude_kd", "yaw_kp", "yaw_kd", "lateral_hold_gain"):
+            _nonneg("vehicle", n, getattr(self, n))
+        if not isinstance(self.lateral_hold, bool):
+            raise ConfigError(f"vehicle.lateral_hold: expected true or false, got {self.lateral_hold!r}")
+        _in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Which optic-flow sensor, its noise (synthetic) or camera (vision)."""
+
+    kind: str = "synthetic"
+    snr_db: float = 35.0
+    width: int = 160
+    height: int = 120
+    frame_divisor: int = 1
+    method: str = "lk_similarity"
+
+    def __post_init__(self):
+        _choice("sensor", "kind", self.kind, SENSORS)
+        _finite("sensor", "snr_db", self.snr_db)
+        _int("sensor", "width", self.width, 16)
+        _int("sensor", "height", self.height, 16)
+        _int("sensor", "frame_divisor", self.frame_divisor, 1)
+        _choice("sensor", "method", self.method, FLOW_METHODS)
+
+
+@dataclass(frozen=True)
+class KoopmanConfig:
+    """Offline model file and the windowed adaptation law (paper section II-C)."""
+
+    model_file: str = "models/koopman_default.npz"
+    window: int = 10
+    forgetting: float = 0.9
+    rcond: float = 1e-2
+
+    def __post_init__(self):
+        if not isinstance(self.model_file, str) or not self.model_file:
+            raise ConfigError(f"koopman.model_file: expected a file path, got {self.model_file!r}")
+        _int("koopman", "window", self.window, 1)
+        _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
+        _in_range("koopman", "rcond", self.rcond, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    """The OSQP MPC of paper eq. (MPC controller); the paper leaves these open."""
+
+    horizon: int = 20
+    p_weight: float = 100.0
+    p_terminal: float = 100.0
+    r_weight: float = 0.05
+    u_min_mps2: float = -5.0
+    u_max_mps2: float = 5.0
+    x_min: float = -2.0
+    x_max: float = 2.0
+
+    def __post_init__(self):
+        _int("mpc", "horizon", self.horizon, 1)
+        for n in ("p_weight", "p_terminal"):
+            _nonneg("mpc", n, getattr(self, n))
+        _positive("mpc", "r_weight", self.r_weight)
+        for n in ("u_min_mps2", "u_max_mps2", "x_min", "x_max"):
+            _finite("mpc", n, getattr(self, n))
+        if self.u_min_mps2 >= self.u_max_mps2:
+            raise ConfigError("mpc.u_min_mps2: must be < mpc.u_max_mps2")
+        if self.x_min >= self.x_max:
+            raise ConfigError("mpc.x_min: must be < mpc.x_max")
+
+
+@dataclass(frozen=True)
+class TriggerConfig:
+    """Adaptation trigger (sigma, beta) and control trigger (gamma, alpha, Q = q I)."""
+
+    sigma: float = 5e-8
+    beta: float = 0.09
+    gamma: float = 1e-4
+    alpha: float = 0.09
+    q_weight: float = 100.0
+
+    def __post_init__(self):
+        _positive("triggers", "sigma", self.sigma)
+        _in_range("triggers", "beta", self.beta, 0.0, 1.0, lo_open=True)
+        _positive("triggers", "gamma", self.gamma)
+        _in_range("triggers", "alpha", self.alpha, 0.0, 1.0, lo_open=True)
+        _positive("triggers", "q_weight", self.q_weight)
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Scheme, initial condition, reference and limits of one landing."""
+
+    scheme: str = "etac"
+    h0_m: float = 5.0
+    v0_mps: float = 1.0
+    x_ref: float = -0.3
+    seed: int = 0
+    max_time_s: float = 40.0
+    terminal_clearance_m: float = 0.05
+
+    def __post_init__(self):
+        _choice("run", "scheme", self.scheme, SCHEMES)
+        _positive("run", "h0_m", self.h0_m)
+        _finite("run", "v0_mps", self.v0_mps)
+        if _finite("run", "x_ref", self.x_ref) >= 0:
+            raise ConfigError(f"run.x_ref: must be < 0 (descent), got {self.x_ref!r}")
+        _int("run", "seed", self.seed, 0)
+        _positive("run", "max_time_s", self.max_time_s)
+        _nonneg("run", "terminal_clearance_m", self.terminal_clearance_m)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The complete, resolved scenario of one landing."""
+
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    platform: PlatformConfig = field(default_factory=PlatformConfig)
+    ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
+    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
+    sensor: SensorConfig = field(default_factory=SensorConfig)
+    koopman: KoopmanConfig = field(default_factory=KoopmanConfig)
+    mpc: MPCConfig = field(default_factory=MPCConfig)
+    triggers: TriggerConfig = field(default_factory=TriggerConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Plain nested dict, the shape of the TOML file."""
+        return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in fields(self)}
+
+    def with_overrides(self, overrides: dict[str, dict[str, Any]]) -> Config:
+        """A copy with ``{section: {key: value}}`` replaced (validated, unknown keys refused)."""
+        return from_dict(_merge(self.to_dict(), overrides))
+
+
+_SECTIONS: dict[str, type] = {f.name: f.default_factory for f in fields(Config)}  # type: ignore[misc]
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = {k: dict(v) for k, v in base.items()}
+    for section, values in over.items():
+        if section not in _SECTIONS:
+            raise ConfigError(f"{section}: unknown section; allowed: {', '.join(_SECTIONS)}")
+        if not isinstance(values, dict):
+            raise ConfigError(f"{section}: expected a table of keys, got {values!r}")
+        out.setdefault(section, {}).update(values)
+    return out
+
+
+def from_dict(data: dict[str, Any]) -> Config:
+    """Build a Config from nested dicts, refusing unknown sections and keys."""
+    kwargs = {}
+    for section, values in data.items():
+        cls = _SECTIONS.get(section)
+        if cls is None:
+            raise ConfigError(f"{section}: unknown section; allowed: {', '.join(_SECTIONS)}")
+        if not isinstance(values, dict):
+            raise ConfigError(f"{section}: expected a table of keys, got {values!r}")
+        known = {f.name for f in fields(cls)}
+        for key in values:
+            if key not in known:
+                raise ConfigError(f"{section}.{key}: unknown key; allowed: {', '.join(sorted(known))}")
+        kwargs[section] = cls(**values)
+    return Config(**kwargs)
+
+
+def load_toml(path: str | Path) -> Config:
+    """Read a scenario TOML file (sections as in ``Config``); missing keys take defaults."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"config: file not found: {p}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"config: {p} is not valid TOML ({exc})") from None
+    return from_dict(data)
+
+
+def dump_toml(config: Config) -> str:
+    """The complete resolved configuration as TOML text (re-loadable by ``load_toml``)."""
+    import tomli_w
+
+    return tomli_w.dumps(config.to_dict())
+
+
+def resolve_path(path: str) -> Path:
+    """A config path: absolute as given, else relative to the repo root if it exists there."""
+    from mjland.paths import REPO_ROOT
+
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    return REPO_ROOT / p
+
+
+__all__ = [
+    "Config",
+    "ConfigError",
+    "SceneConfig",
+    "PlatformConfig",
+    "GroundEffectConfig",
+    "VehicleConfig",
+    "SensorConfig",
+    "KoopmanConfig",
+    "MPCConfig",
+    "TriggerConfig",
+    "RunConfig",
+    "from_dict",
+    "load_toml",
+    "dump_toml",
+    "resolve_path",
+    "replace",
+]
