@@ -1,0 +1,1 @@
+"""Benchmarks behind `mjland bench {sim,vision,control} --json`."""

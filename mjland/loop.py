@@ -1,0 +1,203 @@
+"""Run one landing: sensor -> controller -> vehicle -> physics -> recorder (paper Fig. 2).
+
+This is the one place where the parts are wired together. Each control step:
+1. the sensor measures the optic flow ``x`` (camera image or synthetic truth + noise);
+2. the scheme (ETAC / TTAC / ETC) maybe adapts its Koopman model, maybe re-solves its
+   MPC, and returns the vertical acceleration command ``u``;
+3. the scene's inner loop turns ``u`` (and the ventral flows, for lateral hold) into
+   rotor thrusts and MuJoCo runs the physics substeps with ground effect and the deck;
+4. the recorder logs the step; the end conditions are checked.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mjland.config import Config, dump_toml, resolve_path
+from mjland.interfaces import StepRecord
+from mjland.metrics import compute_metrics
+from mjland.rundir import prepare_run_dir, write_atomic, write_json_atomic
+from mjland.trajectory import Trajectory
+
+RECORDING = "recording.rrd"
+METRICS = "metrics.json"
+CONFIG = "config.toml"
+TRAJECTORY = "trajectory.npz"
+
+
+@dataclass
+class Result:
+    """A finished landing: the metrics.json dict, the per-step log and where files went."""
+
+    metrics: dict
+    trajectory: dict = field(repr=False)
+    out_dir: Path | None = None
+
+
+def _load_model(config: Config):
+    from mjland.koopman.edmd import KoopmanModel
+
+    return KoopmanModel.load(
+        resolve_path(config.koopman.model_file),
+        observables=config.koopman.observables,
+        dt_s=config.scene.control_dt_s,
+    )
+
+
+def _progress(enabled: bool | None, total_s: float):
+    from tqdm import tqdm
+
+    # disable=None: tqdm shows the bar on a terminal and stays quiet otherwise.
+    return tqdm(
+        total=round(total_s, 2),
+        unit="sim s",
+        disable=None if enabled is None else not enabled,
+        bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} sim s [{elapsed}<{remaining}]",
+        leave=False,
+    )
+
+
+def land(
+    config: Config | None = None,
+    *,
+    out_dir: str | Path | None = None,
+    record: bool = True,
+    progress: bool | None = False,
+) -> Result:
+    """Fly one landing with ``config``; write the run folder when ``out_dir`` is given.
+
+    The run folder gets ``config.toml`` first, the recording while flying, and
+    ``metrics.json`` last (atomically), so a folder with metrics.json is complete.
+    Ctrl-C ends the run with ``outcome = "interrupted"`` and still writes everything.
+    """
+    from mjland.control.schemes import make_controller
+    from mjland.record import make_recorder
+    from mjland.sim.scene import Scene
+    from mjland.vision.sensors import make_sensor
+
+    config = config or Config()
+    model = _load_model(config)  # fail on a bad model file before any folder is made
+    run = config.run
+    dt = config.scene.control_dt_s
+    out = prepare_run_dir(Path(out_dir)) if out_dir is not None else None
+    if out is not None:
+        write_atomic(out / CONFIG, dump_toml(config))
+    rec_path = out / RECORDING if (out is not None and record) else None
+    name = out.name if out is not None else f"{run.scheme}-{config.sensor.kind}"
+
+    wall0 = time.perf_counter()
+    n_max = int(round(run.max_time_s / dt))
+    traj = Trajectory(n_max)
+    outcome, fault_reason, touchdown_speed = "timeout", None, None
+    scene = Scene(config)
+    recorder = make_recorder(rec_path, run_name=name)
+    bar = _progress(progress, run.max_time_s)
+    try:
+        scene.reset(run.h0_m, run.v0_mps)
+        sensor = make_sensor(config, scene, run.seed)
+        controller = make_controller(config, model)
+        sensor.reset()
+        controller.reset()
+        hold = config.vehicle.lateral_hold
+        try:
+            for _ in range(n_max):
+                meas = sensor.measure(scene)
+                t0 = time.perf_counter_ns()
+                u = controller.step(meas.divergence)
+                ctrl_s = (time.perf_counter_ns() - t0) * 1e-9
+                info = controller.last
+                row = dict(
+                    t_s=scene.time_s,
+                    x_true=scene.true_flow,
+                    x_measured=meas.divergence,
+                    x_predicted=info.x_predicted,
+                    h_m=scene.height_m,
+                    hdot_rel_mps=scene.height_rate_mps,
+                    gear_clearance_m=scene.gear_clearance_m,
+                    u_mps2=u,
+                    vehicle_z_m=float(scene.vehicle_position[2]),
+                    deck_z_m=scene.deck_height_m,
+                    ground_effect_factor=scene.ground_effect_factor,
+                    heave_tracking_error_m=scene.heave_tracking_error_m,
+                    adapted=info.adapted,
+                    solved=info.solved,
+                    measurement_valid=meas.valid,
+                    controller_time_s=ctrl_s,
+                    prediction_error=info.prediction_error,
+                    tracking_error=info.tracking_error,
+                )
+                traj.append(**row)
+                recorder.log_step(
+                    StepRecord(
+                        t_s=row["t_s"],
+                        x_measured=row["x_measured"],
+                        x_true=row["x_true"],
+                        x_ref=run.x_ref,
+                        x_predicted=row["x_predicted"],
+                        h_m=row["h_m"],
+                        hdot_rel_mps=row["hdot_rel_mps"],
+                        u_mps2=u,
+                        ground_effect_factor=row["ground_effect_factor"],
+                        deck_z_m=row["deck_z_m"],
+                        vehicle_z_m=row["vehicle_z_m"],
+                        vehicle_pos=scene.vehicle_position.copy(),
+                        vehicle_quat=scene.vehicle_quat.copy(),
+                        deck_pos=scene.deck_position.copy(),
+                        adapted=info.adapted,
+                        solved=info.solved,
+                        measurement_valid=meas.valid,
+                        frame=getattr(sensor, "last_frame", None),
+                        flow_points=meas.points,
+                        flow_vectors=meas.vectors,
+                    )
+                )
+                ventral = (meas.ventral_x, meas.ventral_y) if hold else None
+                scene.step(u, ventral)
+                bar.update(dt)
+                if scene.outcome is not None:
+                    outcome = scene.outcome
+                    touchdown_speed = scene.touchdown_speed_mps
+                    break
+        except KeyboardInterrupt:
+            outcome = "interrupted"
+        except (FloatingPointError, ArithmeticError, RuntimeError, ValueError) as exc:
+            outcome, fault_reason = "fault", f"{type(exc).__name__}: {exc}"
+        stats = controller.stats
+        theory = controller.theory_report()
+        sensor_stats = getattr(sensor, "invalid_count", None)
+    finally:
+        bar.close()
+        recorder.close()
+        scene.close()
+        close = getattr(locals().get("sensor"), "close", None)
+        if close is not None:
+            close()
+
+    metrics = compute_metrics(
+        traj.as_dict(),
+        scheme=run.scheme,
+        sensor=config.sensor.kind,
+        seed=run.seed,
+        h0_m=run.h0_m,
+        v0_mps=run.v0_mps,
+        x_ref=run.x_ref,
+        snr_db=config.sensor.snr_db if config.sensor.kind == "synthetic" else None,
+        dt_s=dt,
+        outcome=outcome,
+        touchdown_speed_mps=touchdown_speed,
+        adaptation_events=stats.adaptation_events,
+        control_events=stats.control_events,
+        adapts=run.scheme != "etc",
+        terminal_clearance_m=run.terminal_clearance_m,
+        wall_time_s=time.perf_counter() - wall0,
+    )
+    metrics["solver_faults"] = stats.solver_faults
+    metrics["fault_reason"] = fault_reason
+    metrics["invalid_frames"] = sensor_stats
+    metrics.update(theory)
+    if out is not None:
+        traj.save(out / TRAJECTORY)
+        write_json_atomic(out / METRICS, metrics)
+    return Result(metrics=metrics, trajectory=traj.as_dict(), out_dir=out)
