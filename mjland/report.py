@@ -29,7 +29,8 @@ def _fmt(value, spec: str) -> str:
 
 def landing_table(metrics: dict) -> str:
     """A two-column text table of the headline metrics of one landing."""
-    head = f"{metrics['scheme'].upper()} / {metrics['sensor']}: h0 {metrics['h0_m']} m, v0 {metrics['v0_mps']} m/s"
+    m = metrics
+    head = f"{m['scheme'].upper()} / {m['sensor']}: h0 {m['h0_m']} m, v0 {m['v0_mps']} m/s"
     width = max(len(label) for label, _, _ in _ROWS)
     lines = [head, "-" * len(head)]
     lines += [f"{label:<{width}}  {_fmt(metrics.get(key), spec)}" for label, key, spec in _ROWS]
