@@ -1,0 +1,66 @@
+"""Config: defaults are the paper's, validation names the field, TOML round-trips."""
+
+import math
+
+import pytest
+
+from mjland.config import Config, ConfigError, dump_toml, from_dict, load_toml
+
+
+def test_defaults_are_the_papers_scenario():
+    c = Config()
+    assert (c.run.h0_m, c.run.v0_mps, c.run.x_ref) == (5.0, 1.0, -0.3)
+    assert c.sensor.snr_db == 35.0
+    assert (c.triggers.sigma, c.triggers.gamma) == (5e-8, 1e-4)
+    assert (c.triggers.alpha, c.triggers.beta, c.triggers.q_weight) == (0.09, 0.09, 100.0)
+    assert c.ground_effect.enabled and c.platform.profile == "sum_of_sines"
+
+
+def test_toml_round_trip_is_exact(tmp_path):
+    c = Config().with_overrides({"run": {"h0_m": 8.0, "v0_mps": -1.0}, "mpc": {"r_weight": 0.0123}})
+    p = tmp_path / "c.toml"
+    p.write_text(dump_toml(c))
+    assert load_toml(p) == c
+
+
+@pytest.mark.parametrize(
+    "over, field",
+    [
+        ({"run": {"h0_m": -1.0}}, "run.h0_m"),
+        ({"run": {"h0_m": math.nan}}, "run.h0_m"),
+        ({"sensor": {"snr_db": math.inf}}, "sensor.snr_db"),
+        ({"run": {"scheme": "pid"}}, "run.scheme"),
+        ({"run": {"bogus": 1}}, "run.bogus"),
+        ({"nosuch": {"a": 1}}, "nosuch"),
+        ({"run": {"x_ref": 0.3}}, "run.x_ref"),
+        ({"platform": {"profile": "tsunami"}}, "platform.profile"),
+        ({"triggers": {"beta": 1.5}}, "triggers.beta"),
+        ({"mpc": {"u_min_mps2": 5.0, "u_max_mps2": 1.0}}, "mpc.u_min_mps2"),
+        ({"run": {"seed": 1.5}}, "run.seed"),
+        ({"ground_effect": {"enabled": "yes"}}, "ground_effect.enabled"),
+    ],
+)
+def test_bad_values_name_the_field(over, field):
+    with pytest.raises(ConfigError) as exc:
+        Config().with_overrides(over)
+    assert str(exc.value).startswith(field)
+    assert "\n" not in str(exc.value)
+
+
+def test_unknown_choice_lists_the_allowed_values():
+    with pytest.raises(ConfigError, match="'etac', 'ttac', 'etc'"):
+        from_dict({"run": {"scheme": "lqr"}})
+
+
+def test_missing_and_corrupt_files(tmp_path):
+    with pytest.raises(ConfigError, match="not found"):
+        load_toml(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[run\nh0_m = ")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_toml(bad)
+
+
+def test_config_is_frozen():
+    with pytest.raises(AttributeError):
+        Config().run.h0_m = 3.0  # type: ignore[misc]
