@@ -1,0 +1,58 @@
+"""Whole-landing figures for ``mjland bench sim``: real-time factors, recording size, memory.
+
+Each landing runs in a fresh subprocess so its peak resident memory is its own
+(``ru_maxrss`` of the child) and nothing warmed up by another run is shared.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+_CHILD = r"""
+import json, sys, time
+import mjland
+from mjland.config import Config
+from mjland.loop import land
+sensor, record, out = sys.argv[1], sys.argv[2] == "1", sys.argv[3]
+cfg = Config().with_overrides({"sensor": {"kind": sensor}})
+r = land(cfg, out_dir=out, record=record)
+m = r.metrics
+print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"],
+                  "outcome": m["outcome"]}))
+"""
+
+
+def _landing(sensor: str, record: bool) -> dict:
+    with tempfile.TemporaryDirectory(prefix="mjland-bench-") as tmp:
+        out = Path(tmp) / "run"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        proc = subprocess.run(
+            [sys.executable, "-c", _CHILD, sensor, "1" if record else "0", str(out)],
+            capture_output=True, text=True, check=True,
+        )
+        peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        res = json.loads(proc.stdout.strip().splitlines()[-1])
+        rrd = out / "recording.rrd"
+        res["recording_mb"] = rrd.stat().st_size / 1e6 if rrd.exists() else None
+        # RUSAGE_CHILDREN reports the largest child so far; only trust a new maximum.
+        res["peak_memory_mb"] = peak_kb / 1024 if peak_kb > before else None
+    return res
+
+
+def bench_landing(quick: bool = False) -> dict:
+    """Real-time factors of a full default landing: synthetic without recording, vision with."""
+    syn = _landing("synthetic", record=False)
+    vis = _landing("vision", record=True)
+    return {
+        "rtf_synthetic": syn["sim_time_s"] / syn["wall_time_s"],
+        "rtf_vision": vis["sim_time_s"] / vis["wall_time_s"],
+        "synthetic_outcome": syn["outcome"],
+        "vision_outcome": vis["outcome"],
+        "vision_recording_mb": vis["recording_mb"],
+        "vision_peak_memory_mb": vis["peak_memory_mb"],
+    }
