@@ -46,8 +46,8 @@ def _landing(sensor: str, record: bool) -> dict:
 
 def bench_landing(quick: bool = False) -> dict:
     """Real-time factors of a full default landing: synthetic without recording, vision with."""
+    vis = _landing("vision", record=True)  # first, so RUSAGE_CHILDREN's maximum is its own
     syn = _landing("synthetic", record=False)
-    vis = _landing("vision", record=True)
     return {
         "rtf_synthetic": syn["sim_time_s"] / syn["wall_time_s"],
         "rtf_vision": vis["sim_time_s"] / vis["wall_time_s"],
