@@ -1,0 +1,105 @@
+"""Figures of ``mjland compare``: the paper's Fig. 3 and the event/bound timelines."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from mjland.config import load_toml
+from mjland.trajectory import load_trajectory
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _traj(runs_dir: Path, name: str) -> dict:
+    return load_trajectory(runs_dir / name / "trajectory.npz")
+
+
+def landing_figure(layout: dict, runs_dir: Path, path: Path) -> None:
+    """Fig. 3: (a) flow vs reference, (b) vehicle and deck heights, (c) relative velocity.
+
+    One column per sensor; ETAC solid, ETC dotted; one colour per initial condition.
+    """
+    plt = _plt()
+    sensors = list(layout)
+    fig, axes = plt.subplots(3, len(sensors), figsize=(7 * len(sensors), 10), squeeze=False, sharex="col")
+    ics = sorted({(h0, v0) for runs in layout.values() for _, h0, v0, _ in runs})
+    colours = {ic: plt.cm.tab10(i) for i, ic in enumerate(ics)}
+    for col, sensor in enumerate(sensors):
+        ax_x, ax_h, ax_v = axes[:, col]
+        x_ref = None
+        for scheme, h0, v0, name in layout[sensor]:
+            tr = _traj(runs_dir, name)
+            style = "-" if scheme == "etac" else ":"
+            c = colours[(h0, v0)]
+            label = f"{scheme.upper()} h0={h0:g} v0={v0:+g}"
+            ax_x.plot(tr["t_s"], tr["x_true"], style, color=c, lw=1.2, label=label)
+            ax_h.plot(tr["t_s"], tr["vehicle_z_m"], style, color=c, lw=1.2)
+            ax_v.plot(tr["t_s"], tr["hdot_rel_mps"], style, color=c, lw=1.2)
+            if x_ref is None:
+                x_ref = load_toml(runs_dir / name / "config.toml").run.x_ref
+        deck = _traj(runs_dir, layout[sensor][0][3])
+        ax_h.plot(deck["t_s"], deck["deck_z_m"], color="k", lw=1.5, label="deck")
+        if x_ref is not None:
+            ax_x.axhline(x_ref, color="k", ls="--", lw=1, label=f"x_ref = {x_ref:g}")
+        ax_x.set_ylim(-1.0, 0.6)
+        ax_x.set_title(f"{sensor} sensor: (a) optic flow x = hdot/h (true)")
+        ax_x.set_ylabel("x (1/s)")
+        ax_h.set_title("(b) heights: vehicle (coloured) and deck (black)")
+        ax_h.set_ylabel("world z (m)")
+        ax_v.set_title("(c) velocity relative to the deck")
+        ax_v.set_ylabel("hdot (m/s)")
+        ax_v.set_xlabel("time (s)")
+        ax_x.legend(fontsize=7, ncol=2, loc="lower right")
+        ax_h.legend(fontsize=8, loc="upper right")
+        for ax in (ax_x, ax_h, ax_v):
+            ax.grid(alpha=0.3)
+    fig.suptitle("Landing on a heaving deck: ETAC (solid) vs ETC without adaptation (dotted)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def events_figure(table_layout: dict, runs_dir: Path, path: Path) -> None:
+    """Event timelines of ETAC and TTAC and the errors against Theorem 1's bounds."""
+    plt = _plt()
+    sensors = list(table_layout)
+    fig, axes = plt.subplots(3, len(sensors), figsize=(7 * len(sensors), 9), squeeze=False, sharex="col")
+    for col, sensor in enumerate(sensors):
+        by_scheme = table_layout[sensor][next(iter(table_layout[sensor]))]
+        name = by_scheme["etac"]
+        tr = _traj(runs_dir, name)
+        trig = load_toml(runs_dir / name / "config.toml").triggers
+        pred_bound = math.sqrt(trig.sigma / trig.beta)
+        track_bound = pred_bound + math.sqrt(trig.gamma / (trig.alpha * trig.q_weight))
+        t = tr["t_s"]
+        ax_e, ax_p, ax_t = axes[:, col]
+        for i, (key, label) in enumerate((("adapted", "adaptation"), ("solved", "control"))):
+            on = t[tr[key] > 0.5]
+            ax_e.vlines(on, i + 0.1, i + 0.9, lw=0.4, color=("tab:orange", "tab:blue")[i])
+            ax_e.text(t[-1] if len(t) else 0, i + 0.5, f" {label}: {len(on)}", va="center", fontsize=8)
+        ax_e.set_yticks([0.5, 1.5], ["adaptation", "control"])
+        ax_e.set_title(f"{sensor} sensor, ETAC: when events fired")
+        ax_p.semilogy(t, np.abs(tr["prediction_error"]) + 1e-12, lw=0.8, label="|e| prediction error")
+        ax_p.axhline(pred_bound, color="r", ls="--", label=f"sqrt(sigma/beta) = {pred_bound:.2g}")
+        ax_p.set_title("prediction error vs Theorem 1 bound")
+        ax_p.legend(fontsize=8)
+        ax_t.semilogy(t, np.abs(tr["tracking_error"]) + 1e-12, lw=0.8, label="tracking error")
+        ax_t.axhline(track_bound, color="r", ls="--", label=f"bound = {track_bound:.2g}")
+        ax_t.set_title("tracking error vs Theorem 1 bound")
+        ax_t.set_xlabel("time (s)")
+        ax_t.legend(fontsize=8)
+        for ax in (ax_p, ax_t):
+            ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
