@@ -186,9 +186,20 @@ class MPCConfig:
     u_max_mps2: float = 5.0
     x_min: float = -2.0
     x_max: float = 2.0
+    osqp_eps_abs: float = 1e-4
+    osqp_eps_rel: float = 1e-4
+    osqp_max_iter: int = 400
+    osqp_polishing: bool = False
+    osqp_scaling: int = 2
 
     def __post_init__(self):
         _int("mpc", "horizon", self.horizon, 1)
+        _positive("mpc", "osqp_eps_abs", self.osqp_eps_abs)
+        _nonneg("mpc", "osqp_eps_rel", self.osqp_eps_rel)
+        _int("mpc", "osqp_max_iter", self.osqp_max_iter, 1)
+        if not isinstance(self.osqp_polishing, bool):
+            raise ConfigError(f"mpc.osqp_polishing: expected true or false, got {self.osqp_polishing!r}")
+        _int("mpc", "osqp_scaling", self.osqp_scaling, 0)
         for n in ("p_weight", "p_terminal"):
             _nonneg("mpc", n, getattr(self, n))
         _positive("mpc", "r_weight", self.r_weight)
