@@ -1,0 +1,149 @@
+"""A Monte Carlo campaign's specification: base scenario + distributions, and its draws (pure).
+
+The sweep file (TOML)::
+
+    [sweep]
+    n = 200          # landings
+    seed = 0         # draw seed
+
+    [base.run]       # any config.toml sections/keys: the fixed part of every landing
+    scheme = "etac"
+
+    [vary]           # what is drawn per landing; each a distribution
+    h0_m = { uniform = [3.0, 8.0] }
+    v0_mps = { uniform = [-1.0, 1.0] }
+    deck_seed = { integers = [0, 1000000] }
+    sensor = { choice = ["synthetic"] }
+
+Distributions: ``{uniform = [lo, hi]}``, ``{integers = [lo, hi]}`` (hi exclusive),
+``{choice = [a, b, ...]}`` or a plain constant. Landing ``i`` is drawn from
+``default_rng([seed, i])``: it does not depend on ``n`` or on which worker runs it.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjland.config import Config, ConfigError
+
+#: Drawable quantities and the config key each sets.
+VARIABLES: dict[str, tuple[str, str]] = {
+    "h0_m": ("run", "h0_m"),
+    "v0_mps": ("run", "v0_mps"),
+    "deck_seed": ("platform", "seed"),
+    "snr_db": ("sensor", "snr_db"),
+    "x_ref": ("run", "x_ref"),
+    "k_b": ("ground_effect", "k_b"),
+    "sensor": ("sensor", "kind"),
+    "scheme": ("run", "scheme"),
+    "noise_seed": ("run", "seed"),
+}
+
+DEFAULT_VARY: dict[str, Any] = {
+    "h0_m": {"uniform": [3.0, 8.0]},
+    "v0_mps": {"uniform": [-1.0, 1.0]},
+    "deck_seed": {"integers": [0, 1_000_000]},
+    "noise_seed": {"integers": [0, 1_000_000]},
+}
+
+
+class SweepError(ConfigError):
+    """A sweep file or option that is not allowed; the message names the field."""
+
+
+def _check_dist(name: str, spec: Any) -> None:
+    if not isinstance(spec, dict):
+        return  # a constant
+    if len(spec) != 1 or next(iter(spec)) not in ("uniform", "integers", "choice"):
+        raise SweepError(f"vary.{name}: expected {{uniform=[lo,hi]}}, {{integers=[lo,hi]}}, {{choice=[..]}}")
+    kind, arg = next(iter(spec.items()))
+    if not isinstance(arg, list) or not arg:
+        raise SweepError(f"vary.{name}.{kind}: expected a non-empty list, got {arg!r}")
+    if kind in ("uniform", "integers"):
+        ok = len(arg) == 2 and all(
+            isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a) for a in arg
+        )
+        if not ok or arg[0] > arg[1] or (kind == "integers" and arg[0] >= arg[1]):
+            raise SweepError(f"vary.{name}.{kind}: expected finite [lo, hi] with lo < hi, got {arg!r}")
+
+
+def _draw(rng: np.random.Generator, spec: Any):
+    if not isinstance(spec, dict):
+        return spec
+    kind, arg = next(iter(spec.items()))
+    if kind == "uniform":
+        return float(rng.uniform(arg[0], arg[1]))
+    if kind == "integers":
+        return int(rng.integers(int(arg[0]), int(arg[1])))
+    return arg[int(rng.integers(len(arg)))]
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What a sweep draws from: base overrides, distributions, how many, from which seed."""
+
+    n: int = 200
+    seed: int = 0
+    base: dict = field(default_factory=dict)
+    vary: dict = field(default_factory=lambda: dict(DEFAULT_VARY))
+
+    def __post_init__(self):
+        if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
+            raise SweepError(f"sweep.n: must be an integer >= 1, got {self.n!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise SweepError(f"sweep.seed: must be an integer >= 0, got {self.seed!r}")
+        for name, spec in self.vary.items():
+            if name not in VARIABLES:
+                raise SweepError(f"vary.{name}: unknown; allowed: {', '.join(VARIABLES)}")
+            _check_dist(name, spec)
+        Config().with_overrides(self.base)  # refuse unknown base keys now, not per landing
+        for i in range(min(self.n, 3)):  # and values that no landing could take
+            Config().with_overrides(self.overrides(i))
+
+    def scenario(self, i: int) -> dict:
+        """Landing ``i``'s drawn values, keyed by variable name (plus ``id``)."""
+        rng = np.random.default_rng([self.seed, i])
+        # Draw in a fixed order so adding a variable does not shift the others' streams.
+        return {"id": i} | {name: _draw(rng, self.vary[name]) for name in sorted(self.vary)}
+
+    def overrides(self, i: int) -> dict:
+        """Config overrides of landing ``i``: base, then its drawn values."""
+        over = {s: dict(v) for s, v in self.base.items()}
+        for name, value in self.scenario(i).items():
+            if name == "id":
+                continue
+            section, key = VARIABLES[name]
+            over.setdefault(section, {})[key] = value
+        return over
+
+
+def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | None = None) -> SweepSpec:
+    """Read a sweep file (or use the defaults); ``n``/``seed`` from the CLI take precedence."""
+    data: dict = {}
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            raise SweepError(f"config: file not found: {p}")
+        try:
+            data = tomllib.loads(p.read_text())
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise SweepError(f"config: {p} is not valid TOML ({exc})") from None
+    unknown = set(data) - {"sweep", "base", "vary"}
+    if unknown:
+        raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary")
+    head = data.get("sweep", {})
+    bad = set(head) - {"n", "seed"}
+    if bad:
+        raise SweepError(f"sweep.{sorted(bad)[0]}: unknown key; allowed: n, seed")
+    return SweepSpec(
+        n=n if n is not None else head.get("n", 200),
+        seed=seed if seed is not None else head.get("seed", 0),
+        base=data.get("base", {}),
+        vary=data.get("vary", dict(DEFAULT_VARY)),
+    )
