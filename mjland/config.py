@@ -128,6 +128,7 @@ class VehicleConfig:
     lateral_hold_gain: float = 1.0
     lateral_hold: bool = True
     tipover_deg: float = 60.0
+    max_tilt_deg: float = 10.0
 
     def __post_init__(self):
         for n in ("attitude_kp", "attitude_kd", "yaw_kp", "yaw_kd", "lateral_hold_gain"):
@@ -135,6 +136,7 @@ class VehicleConfig:
         if not isinstance(self.lateral_hold, bool):
             raise ConfigError(f"vehicle.lateral_hold: expected true or false, got {self.lateral_hold!r}")
         _in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
+        _in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
 
 
 @dataclass(frozen=True)
@@ -161,14 +163,25 @@ class SensorConfig:
 class KoopmanConfig:
     """Offline model file and the windowed adaptation law (paper section II-C)."""
 
-    model_file: str = "models/koopman_default.npz"
+    model_file: str = "models/koopman_affine.npz"
     window: int = 10
     forgetting: float = 0.9
     rcond: float = 1e-2
+    # Dictionary phi(x): "paper" {x, x^2}; "affine" {x, x^2, 1} (DESIGN.md section 8);
+    # "poly<N>", "poly<N>_affine". Must match the model file's.
+    observables: str = "affine"
 
     def __post_init__(self):
+        from mjland.koopman.observables import ALLOWED_NAMES_TEXT, make_observables
+
         if not isinstance(self.model_file, str) or not self.model_file:
             raise ConfigError(f"koopman.model_file: expected a file path, got {self.model_file!r}")
+        try:
+            make_observables(self.observables)
+        except ValueError:
+            raise ConfigError(
+                f"koopman.observables: got {self.observables!r}; allowed: {ALLOWED_NAMES_TEXT}"
+            ) from None
         _int("koopman", "window", self.window, 1)
         _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
         _in_range("koopman", "rcond", self.rcond, 0.0, 1.0)

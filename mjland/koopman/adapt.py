@@ -1,0 +1,195 @@
+"""Online correction of the Koopman model over a window with forgetting (paper eq. pseudo).
+
+The paper's law ``[dA dB] = dZ_k ([Z_{k-1}; U_{k-1}])^+`` over the ``w`` latest
+samples, ``Ahat_k = Ahat_{k-1} + dA``, ``Bhat_k = Bhat_{k-1} + dB``.
+
+Choices made here, and why:
+
+- The prediction errors ``dz_j = z_j - (Ahat z_{j-1} + Bhat u_{j-1})`` in ``dZ`` are
+  recomputed at update time under the *current* ``Ahat, Bhat``, not stored from the
+  step they were observed. Stored errors would be corrected again by every later
+  update over the same window (double counting); recomputed ones already reflect
+  earlier corrections, so a second update on the same window changes nothing.
+- Forgetting (``nu`` in (0, 1]) weights a sample of age ``a`` (0 = newest) by ``nu^a``.
+  The default ``weighting="wls"`` scales both its error and its regressor, which is
+  weighted least squares, ``min sum nu^{2a} ||dz_j - dA z_{j-1} - dB u_{j-1}||^2``.
+  ``weighting="paper"`` scales only the errors, as the paper writes ``dZ_k``; on a
+  full-rank window it shrinks older corrections instead of fitting them.
+- The pseudo-inverse is truncated: singular values below ``rcond`` times the
+  largest are dropped (DESIGN.md section 8: untruncated, a 10-sample window of
+  nearly constant noisy data drives the model away). No matrix is inverted.
+- The constant observable (if any) keeps its row ``e_i`` of A and 0 of B.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+WEIGHTINGS = ("wls", "paper")
+
+
+@dataclass(frozen=True, eq=False)
+class AdaptResult:
+    """Outcome of one update: applied or skipped (and why), the correction, the window rank."""
+
+    applied: bool
+    reason: str
+    dA: np.ndarray  # noqa: N815 - the paper's names
+    dB: np.ndarray  # noqa: N815
+    rank: int
+    n_samples: int
+
+
+class WindowedAdaptation:
+    """The windowed, forgetting pseudo-inverse update of ``Ahat, Bhat`` (paper section II-C)."""
+
+    def __init__(
+        self,
+        window: int,
+        forgetting: float,
+        rcond: float,
+        constant_index: int | None = None,
+        *,
+        weighting: str = "wls",
+        min_rank: int = 1,
+    ):
+        if isinstance(window, bool) or not isinstance(window, int) or window < 1:
+            raise ValueError(f"adaptation window: must be an integer >= 1, got {window!r}")
+        if not isinstance(forgetting, (int, float)) or not 0.0 < forgetting <= 1.0:
+            raise ValueError(f"adaptation forgetting: must be in (0, 1], got {forgetting!r}")
+        if not isinstance(rcond, (int, float)) or not 0.0 <= rcond <= 1.0:
+            raise ValueError(f"adaptation rcond: must be in [0, 1], got {rcond!r}")
+        if weighting not in WEIGHTINGS:
+            raise ValueError(f"adaptation weighting: got {weighting!r}; allowed: {', '.join(WEIGHTINGS)}")
+        if isinstance(min_rank, bool) or not isinstance(min_rank, int) or min_rank < 1:
+            raise ValueError(f"adaptation min_rank: must be an integer >= 1, got {min_rank!r}")
+        self.window = window
+        self.forgetting = float(forgetting)
+        self.rcond = float(rcond)
+        self.constant_index = constant_index
+        self.weighting = weighting
+        self.min_rank = min_rank
+        # Weight of each ring slot by age (0 = newest); the regressors' weights per the form.
+        self._age_weights = self.forgetting ** np.arange(window, dtype=float)
+        self._q = 0
+
+    def reset(self, A: np.ndarray, B: np.ndarray) -> None:  # noqa: N803 - the paper's names
+        """Start from the offline model: ``Ahat_0 = A``, ``Bhat_0 = B``; empty window."""
+        a = np.asarray(A, dtype=float)
+        b = np.asarray(B, dtype=float)
+        q = a.shape[0]
+        if a.shape != (q, q) or b.shape != (q, 1):
+            raise ValueError(f"adaptation reset: A must be (q, q) and B (q, 1), got {a.shape}, {b.shape}")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise ValueError("adaptation reset: A and B must be finite")
+        ci = self.constant_index
+        if ci is not None and not 0 <= ci < q:
+            raise ValueError(f"adaptation constant_index: {ci} is outside the lifted dimension {q}")
+        if q != self._q:
+            self._q = q
+            self._A = np.empty((q, q))
+            self._B = np.empty((q, 1))
+            self._A_ro = self._A.view()
+            self._A_ro.flags.writeable = False
+            self._B_ro = self._B.view()
+            self._B_ro.flags.writeable = False
+            self._z_prev = np.empty((self.window, q))
+            self._u_prev = np.empty(self.window)
+            self._z = np.empty((self.window, q))
+        self._A[...] = a
+        self._B[...] = b
+        self._count = 0
+        self._head = 0  # next slot to write
+
+    @property
+    def A(self) -> np.ndarray:  # noqa: N802
+        """Current ``Ahat`` (read-only view, updated in place by ``update``)."""
+        return self._A_ro
+
+    @property
+    def B(self) -> np.ndarray:  # noqa: N802
+        """Current ``Bhat`` (read-only view, updated in place by ``update``)."""
+        return self._B_ro
+
+    @property
+    def n_samples(self) -> int:
+        """Samples now in the window (at most ``window``)."""
+        return self._count
+
+    def observe(
+        self, z_prev: np.ndarray, u_prev: float, z: np.ndarray, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Push ``(z_{k-1}, u_{k-1}, z_k)``; return ``dz_k = z_k - (Ahat z_{k-1} + Bhat u_{k-1})``.
+
+        The error is under the model as it is now. Writes into ``out`` if given
+        (no allocation), else returns a new array.
+        """
+        if self._q == 0:
+            raise RuntimeError("WindowedAdaptation.observe: call reset(A, B) first")
+        slot = self._head
+        zp = self._z_prev[slot]
+        zn = self._z[slot]
+        zp[...] = z_prev
+        zn[...] = z
+        u = float(u_prev)
+        self._u_prev[slot] = u
+        self._head = (slot + 1) % self.window
+        self._count = min(self._count + 1, self.window)
+        dz = np.empty(self._q) if out is None else out
+        np.matmul(self._A, zp, out=dz)
+        dz += self._B[:, 0] * u
+        np.subtract(zn, dz, out=dz)
+        return dz
+
+    def update(self) -> AdaptResult:
+        """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated pinv); skip safely if unsound."""
+        q = self._q
+        if q == 0:
+            raise RuntimeError("WindowedAdaptation.update: call reset(A, B) first")
+        n = self._count
+        zeros_a, zeros_b = np.zeros((q, q)), np.zeros((q, 1))
+
+        def skip(reason: str, rank: int = 0) -> AdaptResult:
+            return AdaptResult(False, reason, zeros_a, zeros_b, rank, n)
+
+        if n == 0:
+            return skip("skipped: no samples in the window")
+        # Slots oldest -> newest, and each one's age (0 = newest).
+        slots = (self._head - n + np.arange(n)) % self.window
+        ages = np.arange(n - 1, -1, -1)
+        z_prev = self._z_prev[slots].T  # (q, n)
+        u_prev = self._u_prev[slots]  # (n,)
+        errors = self._z[slots].T - self._A @ z_prev - self._B @ u_prev[None, :]  # (q, n)
+        regressors = np.vstack([z_prev, u_prev[None, :]])  # (q + 1, n)
+        if not (np.all(np.isfinite(regressors)) and np.all(np.isfinite(errors))):
+            return skip("skipped: non-finite samples in the window")
+        if self.constant_index is not None:
+            errors[self.constant_index, :] = 0.0
+        weights = self._age_weights[ages]
+        errors *= weights
+        if self.weighting == "wls":
+            regressors = regressors * weights
+        try:
+            u_svd, s, vt = np.linalg.svd(regressors, full_matrices=False)
+        except np.linalg.LinAlgError as exc:
+            return skip(f"skipped: SVD of the window did not converge ({exc})")
+        if s.size == 0 or not s[0] > 0.0:
+            return skip("skipped: the window's regressors are all zero (rank 0)")
+        keep = s > self.rcond * s[0]
+        rank = int(np.count_nonzero(keep))
+        if rank < self.min_rank:
+            return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
+        # Truncated right pseudo-inverse: regressors^+ = V_r S_r^-1 U_r^T.
+        correction = (errors @ vt[:rank].T / s[:rank]) @ u_svd[:, :rank].T  # (q, q + 1)
+        if not np.all(np.isfinite(correction)):
+            return skip("skipped: the correction is not finite", rank)
+        d_a = correction[:, :q]
+        d_b = correction[:, q:]
+        self._A += d_a
+        self._B += d_b
+        return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a, d_b, rank, n)
+
+
+__all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS"]

@@ -1,0 +1,211 @@
+"""Windowed pseudo-inverse adaptation of the Koopman model (paper eq. pseudo, Lemma 1)."""
+
+import numpy as np
+import pytest
+
+import mjland  # noqa: F401
+from mjland.koopman.adapt import WindowedAdaptation
+
+# Exact (noise-free) lifted data: the law's answers are exact up to SVD rounding
+# (~1e-15 relative); 1e-10 leaves margin for the condition of random windows.
+EXACT_TOL = 1e-10
+
+
+def _system(rng, q=3, ci=2):
+    a = np.eye(q) + rng.normal(scale=0.05, size=(q, q))
+    b = rng.normal(scale=0.01, size=(q, 1))
+    a[ci] = np.eye(q)[ci]
+    b[ci] = 0.0
+    return a, b
+
+
+def _sample(rng, a, b, q=3, ci=2):
+    z_prev = rng.normal(size=q)
+    z_prev[ci] = 1.0
+    u = rng.uniform(-5, 5)
+    return z_prev, u, a @ z_prev + b[:, 0] * u
+
+
+@pytest.mark.parametrize("rcond", [0.0, 1e-2])
+def test_lemma1_window_one_zeroes_the_error_on_that_sample(rcond):
+    rng = np.random.default_rng(0)
+    a_true, b_true = _system(rng)
+    a0, b0 = _system(rng)  # a wrong model
+    law = WindowedAdaptation(window=1, forgetting=1.0, rcond=rcond, constant_index=2)
+    law.reset(a0, b0)
+    z_prev, u, z = _sample(rng, a_true, b_true)
+    dz = law.observe(z_prev, u, z)
+    assert np.linalg.norm(dz) > 1e-3  # the wrong model errs on it
+    result = law.update()
+    assert result.applied and result.rank == 1 and result.n_samples == 1
+    after = z - (law.A @ z_prev + law.B[:, 0] * u)
+    np.testing.assert_allclose(after, 0.0, atol=EXACT_TOL)
+    np.testing.assert_allclose(law.A - a0, result.dA, atol=0)
+
+
+@pytest.mark.parametrize("weighting,n_updates", [("wls", 1), ("paper", 60)])
+def test_wrong_b_converges_to_the_changed_true_b(weighting, n_updates):
+    """Data from a system whose B changed; the law started from the old B finds the new one."""
+    rng = np.random.default_rng(1)
+    a, b_old = _system(rng)
+    b_new = b_old * 1.8 + 0.002  # the input effectiveness changed (e.g. ground effect)
+    b_new[2] = 0.0
+    law = WindowedAdaptation(window=10, forgetting=0.9, rcond=1e-6, constant_index=2, weighting=weighting)
+    law.reset(a, b_old)
+    for _ in range(10):
+        law.observe(*_sample(rng, a, b_new))
+    for _ in range(n_updates):
+        law.observe(*_sample(rng, a, b_new))
+        result = law.update()
+        assert result.applied
+    # WLS on an exact full-rank window is exact in one update; the paper's weighting
+    # (errors only) contracts the error geometrically (about 1e-7 after 10 updates here).
+    np.testing.assert_allclose(law.B, b_new, atol=1e-9)
+    np.testing.assert_allclose(law.A, a, atol=1e-9)
+
+
+def test_errors_are_recomputed_so_a_second_update_adds_nothing():
+    rng = np.random.default_rng(2)
+    a, b = _system(rng)
+    a_wrong, b_wrong = _system(rng)
+    law = WindowedAdaptation(window=8, forgetting=0.9, rcond=1e-2, constant_index=2)
+    law.reset(a_wrong, b_wrong)
+    for _ in range(8):
+        law.observe(*_sample(rng, a, b))
+    first = law.update()
+    assert first.applied and np.abs(first.dA).max() > 1e-3
+    second = law.update()
+    # The residual of a weighted least-squares fit is orthogonal to the regressors.
+    np.testing.assert_allclose(second.dA, 0.0, atol=EXACT_TOL)
+    np.testing.assert_allclose(second.dB, 0.0, atol=EXACT_TOL)
+
+
+def test_only_the_latest_window_counts():
+    rng = np.random.default_rng(3)
+    a1, b1 = _system(rng)
+    a2, b2 = _system(rng)
+    law = WindowedAdaptation(window=6, forgetting=0.8, rcond=1e-8, constant_index=2)
+    law.reset(a1, b1)
+    for _ in range(25):
+        law.observe(*_sample(rng, a1, b1))
+    for _ in range(6):  # the ring buffer wraps: only these six remain
+        law.observe(*_sample(rng, a2, b2))
+    assert law.n_samples == 6
+    law.update()
+    np.testing.assert_allclose(law.A, a2, atol=1e-9)
+    np.testing.assert_allclose(law.B, b2, atol=1e-9)
+
+
+def test_observe_returns_the_error_under_the_current_model():
+    rng = np.random.default_rng(4)
+    a, b = _system(rng)
+    law = WindowedAdaptation(window=4, forgetting=0.9, rcond=1e-2, constant_index=2)
+    law.reset(a, b)
+    z_prev, u, _ = _sample(rng, a, b)
+    z = rng.normal(size=3)
+    out = np.empty(3)
+    dz = law.observe(z_prev, u, z, out=out)
+    assert dz is out
+    np.testing.assert_allclose(dz, z - a @ z_prev - b[:, 0] * u, atol=1e-15)
+
+
+def test_constant_observable_row_stays_fixed():
+    rng = np.random.default_rng(5)
+    a, b = _system(rng)
+    law = WindowedAdaptation(window=5, forgetting=0.9, rcond=1e-2, constant_index=2)
+    law.reset(a, b)
+    for _ in range(5):
+        z_prev, u, z = _sample(rng, a, b)
+        z = z + rng.normal(scale=0.01, size=3)  # noise, including on the constant entry
+        law.observe(z_prev, u, z)
+    assert law.update().applied
+    np.testing.assert_array_equal(law.A[2], [0.0, 0.0, 1.0])
+    assert law.B[2, 0] == 0.0
+
+
+def test_all_zero_window_is_skipped_and_model_unchanged():
+    law = WindowedAdaptation(window=3, forgetting=0.9, rcond=1e-2)
+    a, b = np.eye(2) * 0.9, np.ones((2, 1)) * 0.01
+    law.reset(a, b)
+    for _ in range(3):
+        law.observe(np.zeros(2), 0.0, np.ones(2))
+    result = law.update()
+    assert not result.applied and "rank 0" in result.reason
+    np.testing.assert_array_equal(law.A, a)
+    np.testing.assert_array_equal(law.B, b)
+    assert np.all(np.isfinite(result.dA))
+
+
+def test_rank_below_min_rank_is_skipped():
+    law = WindowedAdaptation(window=4, forgetting=1.0, rcond=1e-2, min_rank=3)
+    a, b = np.eye(2), np.zeros((2, 1))
+    law.reset(a, b)
+    for _ in range(4):  # four copies of one sample: rank 1 of 3
+        law.observe(np.array([0.3, 0.09]), 1.0, np.array([0.31, 0.1]))
+    result = law.update()
+    assert not result.applied and result.rank == 1 and "min_rank 3" in result.reason
+    np.testing.assert_array_equal(law.A, a)
+
+
+def test_empty_window_and_non_finite_samples_are_skipped():
+    law = WindowedAdaptation(window=3, forgetting=0.9, rcond=1e-2)
+    law.reset(np.eye(2), np.zeros((2, 1)))
+    assert "no samples" in law.update().reason
+    law.observe(np.array([np.nan, 0.0]), 1.0, np.ones(2))
+    result = law.update()
+    assert not result.applied and "non-finite" in result.reason
+    assert np.all(np.isfinite(law.A))
+
+
+def test_truncation_drops_an_unexcited_direction():
+    """u nearly constant and x nearly constant: untruncated, the update explodes (DESIGN.md 8)."""
+    rng = np.random.default_rng(6)
+    a, b = np.array([[0.99, 0.0, 0.0], [0.0, 0.98, 0.0], [0, 0, 1.0]]), np.array([[0.003], [0.0], [0]])
+    sizes = {}
+    for rcond in (0.0, 1e-2):
+        law = WindowedAdaptation(window=10, forgetting=0.9, rcond=rcond, constant_index=2)
+        law.reset(a, b)
+        for _ in range(10):
+            x = -0.3 + rng.normal(scale=1e-6)
+            z_prev = np.array([x, x * x, 1.0])
+            u = 0.5 + rng.normal(scale=1e-6)
+            z = a @ z_prev + b[:, 0] * u + rng.normal(scale=5e-3, size=3) * [1, 1, 0]
+            law.observe(z_prev, u, z)
+        result = law.update()
+        assert result.applied
+        sizes[rcond] = np.abs(np.hstack([result.dA, result.dB])).max()
+        if rcond:
+            assert result.rank == 1
+    assert sizes[0.0] > 100.0  # a noise fit through a 1e-6 direction
+    assert sizes[1e-2] < 0.1
+
+
+def test_update_before_reset_is_an_error():
+    law = WindowedAdaptation(window=2, forgetting=0.9, rcond=1e-2)
+    with pytest.raises(RuntimeError, match="reset"):
+        law.update()
+    with pytest.raises(RuntimeError, match="reset"):
+        law.observe(np.zeros(2), 0.0, np.zeros(2))
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"window": 0}, "window"),
+        ({"forgetting": 0.0}, "forgetting"),
+        ({"forgetting": 1.1}, "forgetting"),
+        ({"rcond": 1.5}, "rcond"),
+        ({"weighting": "lms"}, "weighting"),
+    ],
+)
+def test_bad_parameters_are_refused(kwargs, match):
+    args = {"window": 10, "forgetting": 0.9, "rcond": 1e-2} | kwargs
+    with pytest.raises(ValueError, match=match):
+        WindowedAdaptation(**args)
+
+
+def test_model_views_are_read_only():
+    law = WindowedAdaptation(window=2, forgetting=0.9, rcond=1e-2)
+    law.reset(np.eye(2), np.zeros((2, 1)))
+    with pytest.raises(ValueError):
+        law.A[0, 0] = 3.0
