@@ -15,13 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
+from mjland.errors import InputError
 from mjland.koopman.observables import Observables, make_observables
 
 FORMAT = "mjland-koopman-1"
 
 
-class ModelFileError(ValueError):
-    """A Koopman model file that is missing, corrupt, or made for another configuration."""
+class ModelFileError(InputError):
+    """A Koopman model file that is missing, corrupt, or made for another configuration.
+
+    An ``InputError`` (a ValueError): the CLI prints it as one line, exit status 2.
+    """
 
 
 @dataclass(frozen=True, eq=False)
