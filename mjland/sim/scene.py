@@ -1,0 +1,461 @@
+"""The simulated world: quadrotor over a heaving deck, with named getters for the truth (DESIGN.md 1-2).
+
+(Importing this module imports the ``mjland`` package first, which sets MUJOCO_GL.)
+
+One ``Scene`` owns one MjModel/MjData. ``step(u)`` runs one control period:
+the inner loop turns ``u`` into four rotor thrust commands (held over the
+period), then MuJoCo runs the physics substeps; at every substep the control
+callback (``ge_callback``) casts a ray straight down from each rotor, sets
+each rotor's actuator gain to the ground-effect factor zeta, moves the deck
+servo's set-point along the heave profile and watches for the first
+foot-deck contact.
+
+Conventions: ``height_m`` is the camera's height above the deck surface
+straight below it (the deck is a horizontal box on a vertical slide, so this
+is camera z minus deck surface z while the vehicle is over the deck);
+``height_rate_mps`` is its rate, + up; ``true_flow = hdot / h``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjland.config import Config, ConfigError, resolve_path
+from mjland.sim import ge_callback
+from mjland.sim.ground_effect import RotorGeometry, make_factor_function
+from mjland.sim.platform import heave_profile
+from mjland.sim.vehicle import InnerLoop, VehicleParams, quat_to_rpy
+
+CAMERA_NAME = "down"
+ROTOR_NAMES = ("fl", "fr", "rl", "rr")
+_DOWN = np.array([0.0, 0.0, -1.0])
+_RAY_CUTOFF_M = 100.0
+
+
+def load_model(path: str | Path) -> mujoco.MjModel:
+    """Compile the MJCF scene, with an error naming the file and what is wrong."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(
+            f"scene.model_path: model file not found: {p} (the default is models/scene.xml "
+            "in the mjland repository)"
+        )
+    try:
+        return mujoco.MjModel.from_xml_path(str(p))
+    except ValueError as exc:
+        raise ValueError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
+
+
+def substeps_per_control(control_dt_s: float, timestep_s: float) -> int:
+    """Physics substeps per control period; raises unless control_dt is a whole multiple."""
+    n = round(control_dt_s / timestep_s)
+    if n < 1 or abs(n * timestep_s - control_dt_s) > 1e-9 * max(control_dt_s, 1.0):
+        raise ConfigError(
+            f"scene.control_dt_s: {control_dt_s} s is not a whole multiple of the model's "
+            f"physics timestep {timestep_s} s; use e.g. {max(n, 1) * timestep_s:g}"
+        )
+    return n
+
+
+class Scene:
+    """Quadrotor + heaving deck in MuJoCo; ``reset``, ``step``, ``close`` and named getters (SI units)."""
+
+    camera_name = CAMERA_NAME
+
+    def __init__(self, config: Config):
+        self.config = config
+        self.model = load_model(resolve_path(config.scene.model_path))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.n_substeps = substeps_per_control(config.scene.control_dt_s, m.opt.timestep)
+        self._ids(m)
+        self.profile = heave_profile(config.platform, z0_m=self.deck_rest_surface_z_m)
+        self.geometry = self._rotor_geometry(m)
+        ge = config.ground_effect
+        self._ge_enabled = ge.enabled
+        self._factor = make_factor_function(self.geometry, ge.k_b, ge.max_factor)
+        self.vehicle_params = self._vehicle_params(m)
+        self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle)
+        self._tipover_cos = math.cos(math.radians(config.vehicle.tipover_deg))
+        # Per-substep state written by the callback (preallocated: no per-step allocation).
+        self._heights = np.full(4, np.inf)
+        self._factors = np.ones(4)
+        self._geomid = np.zeros(1, dtype=np.int32)
+        self._gain = m.actuator_gainprm[:, 0]
+        self._ref = (self.profile.z0_m, 0.0, 0.0, 0.0)  # t_k, z_k, v_k, a_k set per control step
+        self._closed = False
+        ge_callback.register(self.data, self._on_substep)
+        self.reset(3.0, 0.0)
+
+    # ---- construction helpers -------------------------------------------------
+    def _ids(self, m: mujoco.MjModel) -> None:
+        def need(kind, name):
+            i = mujoco.mj_name2id(m, kind, name)
+            if i < 0:
+                raise ValueError(
+                    f"scene.model_path: the model has no {kind.name[4:].lower()} named {name!r} "
+                    "(mjland needs models/scene.xml's quadrotor and deck)"
+                )
+            return i
+
+        ob = mujoco.mjtObj
+        self._quad = need(ob.mjOBJ_BODY, "quad")
+        self._deck = need(ob.mjOBJ_BODY, "deck")
+        self._deck_geom = need(ob.mjOBJ_GEOM, "deck")
+        self._deck_site = need(ob.mjOBJ_SITE, "deck_surface")
+        self._cam = need(ob.mjOBJ_CAMERA, CAMERA_NAME)
+        self._rotor_sites = [need(ob.mjOBJ_SITE, f"rotor_{r}") for r in ROTOR_NAMES]
+        self._rotor_act = [need(ob.mjOBJ_ACTUATOR, f"thrust_{r}") for r in ROTOR_NAMES]
+        self._rotor_disc = need(ob.mjOBJ_GEOM, "rotor_disc_fl")
+        self._feet = [need(ob.mjOBJ_GEOM, f"foot_{r}") for r in ROTOR_NAMES]
+        self._feet_set = frozenset(self._feet)
+        self._servo = need(ob.mjOBJ_ACTUATOR, "heave_servo")
+        self._ff = need(ob.mjOBJ_ACTUATOR, "heave_ff")
+        heave = need(ob.mjOBJ_JOINT, "heave")
+        free = need(ob.mjOBJ_JOINT, "quad_free")
+        self._heave_qpos = m.jnt_qposadr[heave]
+        self._heave_dof = m.jnt_dofadr[heave]
+        self._free_qpos = m.jnt_qposadr[free]
+        self._free_dof = m.jnt_dofadr[free]
+        gyro = need(ob.mjOBJ_SENSOR, "gyro")
+        accel = need(ob.mjOBJ_SENSOR, "accel")
+        self._gyro = slice(m.sensor_adr[gyro], m.sensor_adr[gyro] + 3)
+        self._accel = slice(m.sensor_adr[accel], m.sensor_adr[accel] + 3)
+        if np.linalg.norm(m.cam_pos[self._cam]) > 1e-9 or m.cam_bodyid[self._cam] != self._quad:
+            raise ValueError("scene.model_path: camera 'down' must sit at the quad body origin")
+        # Rest deck surface height (qpos = 0) and the deck's mass for the servo feedforward.
+        d0 = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d0)
+        self.deck_rest_surface_z_m = float(d0.site_xpos[self._deck_site, 2])
+        self._deck_mass = float(m.body_subtreemass[self._deck])
+        self._servo_kv = float(-m.actuator_biasprm[self._servo, 2])
+        self._foot_radius = float(m.geom_size[self._feet[0], 0])
+        self._foot_pos_body = m.geom_pos[self._feet].copy()
+        self._dt = float(m.opt.timestep)
+        self._warn_badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+    def _rotor_geometry(self, m: mujoco.MjModel) -> RotorGeometry:
+        xy = m.site_pos[self._rotor_sites][:, :2]
+        return RotorGeometry(
+            rotor_radius_m=float(m.geom_size[self._rotor_disc, 0]),
+            adjacent_distance_m=float(np.linalg.norm(xy[0] - xy[1])),
+            centre_distance_m=float(np.linalg.norm(xy[0])),
+        )
+
+    def _vehicle_params(self, m: mujoco.MjModel) -> VehicleParams:
+        return VehicleParams(
+            mass_kg=float(m.body_subtreemass[self._quad]),
+            gravity_mps2=float(-m.opt.gravity[2]),
+            inertia_kgm2=tuple(float(v) for v in m.body_inertia[self._quad]),
+            rotor_xy_m=tuple((float(p[0]), float(p[1])) for p in m.site_pos[self._rotor_sites]),
+            yaw_torque_per_n=tuple(float(m.actuator_gear[a, 5]) for a in self._rotor_act),
+            thrust_max_n=float(m.actuator_ctrlrange[self._rotor_act[0], 1]),
+        )
+
+    # ---- lifecycle --------------------------------------------------------------
+    def reset(self, h0_m: float, v0_mps: float) -> None:
+        """Vehicle level at camera height h0 above the deck, hdot = v0; deck on its profile at t = 0."""
+        h0 = float(h0_m)
+        v0 = float(v0_mps)
+        if not math.isfinite(h0) or h0 <= 0:
+            raise ValueError(f"run.h0_m: initial height must be a finite number > 0, got {h0_m!r}")
+        if not math.isfinite(v0):
+            raise ValueError(f"run.v0_mps: initial velocity must be finite, got {v0_mps!r}")
+        if h0 <= self.camera_above_feet_m:
+            raise ValueError(
+                f"run.h0_m: {h0} m puts the feet in the deck; the camera sits "
+                f"{self.camera_above_feet_m:.3f} m above the feet, so h0_m must exceed that"
+            )
+        self._check_open()
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        zp, vp, ap = self.profile.state(0.0)
+        d.qpos[self._heave_qpos] = zp - self.deck_rest_surface_z_m
+        d.qvel[self._heave_dof] = vp
+        q = self._free_qpos
+        d.qpos[q : q + 3] = (0.0, 0.0, zp + h0)
+        d.qpos[q + 3 : q + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[self._free_dof + 2] = vp + v0
+        self._ref = (0.0, zp, vp, ap)
+        d.ctrl[self._rotor_act] = self.inner_loop.hover_thrust_n
+        self._gain[self._rotor_act] = 1.0
+        self._thrust_cmd = np.full(4, self.inner_loop.hover_thrust_n)
+        self.inner_loop.yaw_ref_rad = 0.0
+        self.inner_loop.saturated = False
+        self._touchdown_time_s = None
+        self._touchdown_speed = None
+        self._outcome = None
+        self._max_track_err = 0.0
+        self._badqacc0 = int(d.warning[self._warn_badqacc].number)
+        mujoco.mj_forward(m, d)
+
+    def close(self) -> None:
+        """Release this Scene's slot in the global control callback (idempotent)."""
+        if not self._closed:
+            ge_callback.unregister(self.data)
+            self._closed = True
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("Scene is closed; create a new Scene")
+
+    # ---- stepping ---------------------------------------------------------------
+    def step(self, u_mps2: float, ventral_flow: tuple[float, float] | None = None) -> None:
+        """One control period: inner loop u -> thrusts, then n_substeps physics steps with ground effect."""
+        self._check_open()
+        d = self.data
+        thrusts = self.inner_loop.command(
+            float(u_mps2), d.qpos[self._free_qpos + 3 : self._free_qpos + 7],
+            d.sensordata[self._gyro], ventral_flow,
+        )
+        self._thrust_cmd[:] = thrusts
+        d.ctrl[self._rotor_act] = thrusts
+        t = d.time
+        zp, vp, ap = self.profile.state(t)
+        self._ref = (t, zp, vp, ap)
+        mujoco.mj_step(self.model, d, self.n_substeps)
+        err = abs(self.heave_tracking_error_m)
+        if err > self._max_track_err:
+            self._max_track_err = err
+        if self._outcome is None:
+            self._outcome = self._check_end()
+
+    def _on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        """mjcb_control: ground effect per rotor, deck servo set-point, first foot-deck contact."""
+        xpos = d.site_xpos
+        heights = self._heights
+        factors = self._factors
+        gain = self._gain
+        for i, sid in enumerate(self._rotor_sites):
+            dist = mujoco.mj_ray(m, d, xpos[sid], _DOWN, None, 1, self._quad, self._geomid)
+            z = dist if dist >= 0.0 else math.inf
+            heights[i] = z
+            if self._ge_enabled:
+                f = self._factor(z)
+                factors[i] = f
+                gain[self._rotor_act[i]] = f
+        t_k, z_k, v_k, a_k = self._ref
+        s = d.time - t_k
+        v_ref = v_k + a_k * s
+        d.ctrl[self._servo] = z_k + (v_k + 0.5 * a_k * s) * s - self.deck_rest_surface_z_m
+        d.ctrl[self._ff] = self._deck_mass * a_k + self._servo_kv * v_ref
+        if d.ncon and self._touchdown_time_s is None:
+            self._detect_touchdown(d)
+
+    def _detect_touchdown(self, d: mujoco.MjData) -> None:
+        feet = self._feet_set
+        deck = self._deck_geom
+        for g1, g2 in d.contact.geom[: d.ncon]:
+            if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet):
+                self._touchdown_time_s = float(d.time)
+                self._touchdown_speed = -float(
+                    d.qvel[self._free_dof + 2] - d.qvel[self._heave_dof]
+                )
+                return
+
+    def _check_end(self) -> str | None:
+        d = self.data
+        if (
+            not np.isfinite(d.qpos).all()
+            or not np.isfinite(d.qvel).all()
+            or int(d.warning[self._warn_badqacc].number) > self._badqacc0
+        ):
+            return "fault"
+        if self._touchdown_time_s is not None:
+            return "touchdown"
+        w, x, y, _ = d.xquat[self._quad]
+        if 1.0 - 2.0 * (x * x + y * y) < self._tipover_cos:
+            return "tipover"
+        return None
+
+    # ---- named getters ----------------------------------------------------------
+    @property
+    def camera_above_feet_m(self) -> float:
+        """Camera height above the lowest foot point with the vehicle level (m)."""
+        return float(-(self._foot_pos_body[:, 2].min() - self._foot_radius))
+
+    @property
+    def camera_fovy_deg(self) -> float:
+        """Vertical field of view of camera ``down`` (deg)."""
+        return float(self.model.cam_fovy[self._cam])
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since reset (s)."""
+        return float(self.data.time)
+
+    @property
+    def deck_height_m(self) -> float:
+        """World z of the deck surface (m)."""
+        return float(self.data.site_xpos[self._deck_site, 2])
+
+    @property
+    def deck_velocity_mps(self) -> float:
+        """Vertical velocity of the deck (m/s, + up)."""
+        return float(self.data.qvel[self._heave_dof])
+
+    @property
+    def deck_acceleration_mps2(self) -> float:
+        """Vertical acceleration of the sim deck body over the last physics substep (m/s^2)."""
+        return float(self.data.qacc[self._heave_dof])
+
+    @property
+    def deck_position(self) -> np.ndarray:
+        """World position of the deck body (the box centre, 0.05 m below the surface) (3,)."""
+        return self.data.xpos[self._deck].copy()
+
+    @property
+    def camera_position(self) -> np.ndarray:
+        """World position of camera ``down`` (3,) (the quad body origin)."""
+        return self.data.cam_xpos[self._cam].copy()
+
+    @property
+    def vehicle_position(self) -> np.ndarray:
+        """World position of the quad body origin (= the camera) (3,)."""
+        return self.data.xpos[self._quad].copy()
+
+    @property
+    def vehicle_quat(self) -> np.ndarray:
+        """Vehicle orientation quaternion (w, x, y, z), body to world (4,)."""
+        return self.data.xquat[self._quad].copy()
+
+    @property
+    def vehicle_velocity_mps(self) -> np.ndarray:
+        """World linear velocity of the body origin (= the camera) (3,)."""
+        f = self._free_dof
+        return self.data.qvel[f : f + 3].copy()
+
+    @property
+    def height_m(self) -> float:
+        """h: camera height above the deck surface straight below it (m)."""
+        return float(self.data.xpos[self._quad, 2] - self.data.site_xpos[self._deck_site, 2])
+
+    @property
+    def height_rate_mps(self) -> float:
+        """hdot: rate of h, camera vertical velocity relative to the deck (m/s, + up)."""
+        return float(self.data.qvel[self._free_dof + 2] - self.data.qvel[self._heave_dof])
+
+    @property
+    def true_flow(self) -> float:
+        """x = hdot / h (1/s): the paper's optic-flow output, negative in descent."""
+        return self.height_rate_mps / self.height_m
+
+    @property
+    def true_ventral_flow(self) -> tuple[float, float]:
+        """Lateral camera velocity over h in image axes (u = body +x, v = body -y) (1/s)."""
+        d = self.data
+        f = self._free_dof
+        rot = d.xmat[self._quad].reshape(3, 3)
+        v_body = rot.T @ d.qvel[f : f + 3]
+        h = self.height_m
+        return float(v_body[0] / h), float(-v_body[1] / h)
+
+    @property
+    def gear_clearance_m(self) -> float:
+        """Lowest foot point above the deck surface (m); 0 or less in contact."""
+        d = self.data
+        return float(d.geom_xpos[self._feet, 2].min() - self._foot_radius - self.deck_height_m)
+
+    @property
+    def attitude_rpy(self) -> np.ndarray:
+        """Roll, pitch, yaw (rad, ZYX) of the vehicle (3,)."""
+        return np.array(quat_to_rpy(*self.data.xquat[self._quad]))
+
+    @property
+    def tilt_deg(self) -> float:
+        """Angle between body z and world z (deg)."""
+        _, x, y, _ = self.data.xquat[self._quad]
+        return math.degrees(math.acos(min(1.0, max(-1.0, 1.0 - 2.0 * (x * x + y * y)))))
+
+    @property
+    def body_rates(self) -> np.ndarray:
+        """Gyro sensor: body angular velocity (rad/s, body axes) (3,)."""
+        return self.data.sensordata[self._gyro].copy()
+
+    @property
+    def accelerometer(self) -> np.ndarray:
+        """Accelerometer sensor: specific force (m/s^2, body axes; +g up at rest) (3,)."""
+        return self.data.sensordata[self._accel].copy()
+
+    @property
+    def rotor_heights_m(self) -> np.ndarray:
+        """Per-rotor height above the surface straight below (mj_ray; inf if none) (4,)."""
+        return self._heights.copy()
+
+    @property
+    def ground_effect_factors(self) -> np.ndarray:
+        """Per-rotor zeta applied in the physics (all 1 with ground effect off) (4,)."""
+        return self._factors.copy()
+
+    @property
+    def ground_effect_factor(self) -> float:
+        """Mean zeta of the four rotors."""
+        return float(self._factors.mean())
+
+    @property
+    def thrust_commands_n(self) -> np.ndarray:
+        """Rotor thrust commands of the inner loop, out-of-ground-effect thrust (N) (4,)."""
+        return self._thrust_cmd.copy()
+
+    @property
+    def thrusts_n(self) -> np.ndarray:
+        """Rotor thrusts acting in the physics, command x zeta (N) (4,)."""
+        return self.data.actuator_force[self._rotor_act].copy()
+
+    @property
+    def thrust_saturated(self) -> bool:
+        """True when the last inner-loop command had to be clipped to [0, thrust_max]."""
+        return self.inner_loop.saturated
+
+    @property
+    def heave_tracking_error_m(self) -> float:
+        """Deck surface height minus the profile's, now (m)."""
+        return self.deck_height_m - self.profile.position(self.data.time)
+
+    @property
+    def max_heave_tracking_error_m(self) -> float:
+        """Largest |heave tracking error| at control instants since reset (m)."""
+        return self._max_track_err
+
+    @property
+    def foot_deck_contacts(self) -> int:
+        """Number of active foot-deck contacts."""
+        d = self.data
+        feet = self._feet_set
+        deck = self._deck_geom
+        return sum(
+            1
+            for g1, g2 in d.contact.geom[: d.ncon]
+            if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet)
+        )
+
+    @property
+    def outcome(self) -> str | None:
+        """None while flying; "touchdown", "tipover" or "fault" once the run has ended."""
+        return self._outcome
+
+    @property
+    def touchdown_speed_mps(self) -> float | None:
+        """Vertical speed relative to the deck at first foot-deck contact (m/s, positive = closing)."""
+        return self._touchdown_speed
+
+    @property
+    def touchdown_time_s(self) -> float | None:
+        """Simulated time of the first foot-deck contact (s)."""
+        return self._touchdown_time_s

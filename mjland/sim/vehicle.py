@@ -1,0 +1,110 @@
+"""The vehicle's inner loop: vertical acceleration command u -> four rotor thrusts (DESIGN.md section 2).
+
+Pure numpy (no MuJoCo): the Scene builds it from the model's numbers.
+Collective thrust ``F = m (g + u) / (cos roll cos pitch)`` (tilt compensated),
+an attitude PD that holds the vehicle level (or at the small tilt the lateral
+hold asks for) and its initial heading, and a fixed mixer from the rotor
+geometry. The loop does not know about ground effect: the rotors' thrust is
+scaled by zeta in the physics, so ``a = zeta (g + u) - g`` emerges (paper eq. 1).
+
+Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
+v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
+``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
+like 1/h near the deck, which the tilt clip bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjland.config import VehicleConfig
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """The physical numbers the inner loop needs, read from the model."""
+
+    mass_kg: float
+    gravity_mps2: float
+    inertia_kgm2: tuple[float, float, float]
+    rotor_xy_m: tuple[tuple[float, float], ...]
+    yaw_torque_per_n: tuple[float, ...]
+    thrust_max_n: float
+
+    def __post_init__(self):
+        if len(self.rotor_xy_m) != 4 or len(self.yaw_torque_per_n) != 4:
+            raise ValueError("VehicleParams: expected exactly 4 rotors")
+        if not (self.mass_kg > 0 and self.thrust_max_n > 0 and self.gravity_mps2 > 0):
+            raise ValueError("VehicleParams: mass, gravity and thrust_max must be > 0")
+
+
+def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (rad, ZYX convention) of a unit quaternion (w, x, y, z)."""
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    pitch = math.asin(1.0 if s > 1.0 else -1.0 if s < -1.0 else s)
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
+class InnerLoop:
+    """u (m/s^2, relative to hover) + attitude + gyro -> four rotor thrusts (N) and a saturation flag."""
+
+    def __init__(self, params: VehicleParams, config: VehicleConfig):
+        self.params = params
+        self.config = config
+        rows = [
+            [1.0, 1.0, 1.0, 1.0],
+            [xy[1] for xy in params.rotor_xy_m],  # roll torque: y_i T_i
+            [-xy[0] for xy in params.rotor_xy_m],  # pitch torque: -x_i T_i
+            list(params.yaw_torque_per_n),  # yaw reaction torque
+        ]
+        mix = np.array(rows)
+        if abs(np.linalg.det(mix)) < 1e-9:
+            raise ValueError("InnerLoop: rotor layout gives a singular mixer")
+        self._unmix = np.linalg.inv(mix)
+        self._wrench = np.zeros(4)
+        self._thrusts = np.zeros(4)
+        self._max_tilt_rad = math.radians(config.max_tilt_deg)
+        self.yaw_ref_rad = 0.0
+        self.saturated = False
+
+    @property
+    def hover_thrust_n(self) -> float:
+        """Per-rotor thrust that holds the vehicle out of ground effect."""
+        return self.params.mass_kg * self.params.gravity_mps2 / 4.0
+
+    def tilt_command(self, ventral_flow) -> tuple[float, float]:
+        """Desired (roll, pitch) in rad from the ventral flow; level when None or hold is off."""
+        if ventral_flow is None or not self.config.lateral_hold:
+            return 0.0, 0.0
+        k = self.config.lateral_hold_gain
+        lim = self._max_tilt_rad
+        pitch = min(max(-k * float(ventral_flow[0]), -lim), lim)
+        roll = min(max(-k * float(ventral_flow[1]), -lim), lim)
+        return roll, pitch
+
+    def command(self, u_mps2: float, quat, body_rates, ventral_flow=None) -> np.ndarray:
+        """Four rotor thrust commands (N, clipped to [0, thrust_max]); sets ``saturated``."""
+        p = self.params
+        c = self.config
+        roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
+        roll_ref, pitch_ref = self.tilt_command(ventral_flow)
+        tilt_cos = max(math.cos(roll) * math.cos(pitch), 0.5)
+        collective = p.mass_kg * (p.gravity_mps2 + u_mps2) / tilt_cos
+        ix, iy, iz = p.inertia_kgm2
+        yaw_err = (self.yaw_ref_rad - yaw + math.pi) % (2.0 * math.pi) - math.pi
+        w = self._wrench
+        w[0] = collective
+        w[1] = ix * (c.attitude_kp * (roll_ref - roll) - c.attitude_kd * body_rates[0])
+        w[2] = iy * (c.attitude_kp * (pitch_ref - pitch) - c.attitude_kd * body_rates[1])
+        w[3] = iz * (c.yaw_kp * yaw_err - c.yaw_kd * body_rates[2])
+        t = np.dot(self._unmix, w, out=self._thrusts)
+        lo, hi = t.min(), t.max()
+        self.saturated = bool(lo < 0.0 or hi > p.thrust_max_n)
+        if self.saturated:
+            np.clip(t, 0.0, p.thrust_max_n, out=t)
+        return t
