@@ -1,0 +1,412 @@
+"""Rerun recording of one landing (DESIGN.md section 5), and a null recorder.
+
+Everything goes through an explicit ``rr.RecordingStream`` (never the global one)
+to an ``.rrd`` file on the ``sim_time`` timeline (seconds). Steps are buffered and
+sent in columns (``send_columns``) every ``flush_every`` steps: one ``rr.log`` call
+per scalar costs about 40 us, which would eat the vision landing's time budget.
+The file is written as a hidden ``.NAME.part`` beside ``path`` and renamed to
+``path`` by ``close()``, so a file at ``path`` is always a whole recording.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjland.interfaces import StepRecord
+
+TIMELINE = "sim_time"
+
+# Entity paths (the blueprint and the tests use these names).
+RUN = "run"
+RUN_CONFIG = "run/config"
+RUN_SUMMARY = "run/summary"
+CAMERA = "camera"
+CAMERA_IMAGE = "camera/image"
+CAMERA_FLOW = "camera/image/flow"
+FLOW = "flow"
+FLOW_MEASURED = "flow/measured"
+FLOW_TRUE = "flow/true"
+FLOW_REFERENCE = "flow/reference"
+FLOW_PREDICTED = "flow/predicted"
+HEIGHT = "height"
+HEIGHT_ABOVE_DECK = "height/camera_above_deck"
+HEIGHT_VEHICLE = "height/vehicle_z"
+HEIGHT_DECK = "height/deck_z"
+VELOCITY = "velocity"
+VELOCITY_RELATIVE = "velocity/relative"
+CONTROL = "control"
+CONTROL_U = "control/u"
+GROUND_EFFECT = "ground_effect"
+GROUND_EFFECT_FACTOR = "ground_effect/factor"
+EVENTS = "events"
+EVENT_ADAPTATION = "events/adaptation"
+EVENT_CONTROL = "events/control"
+EVENT_INVALID = "events/measurement_invalid"
+EVENT_LOG = "events/log"
+WORLD = "world"
+WORLD_VEHICLE = "world/vehicle"
+WORLD_VEHICLE_BODY = "world/vehicle/body"
+WORLD_VEHICLE_ROTORS = "world/vehicle/rotors"
+WORLD_DECK = "world/deck"
+WORLD_DECK_SURFACE = "world/deck/surface"
+
+# Scalar series: entity -> (StepRecord field, legend name, RGB colour).
+_SCALARS: dict[str, tuple[str, str, tuple[int, int, int]]] = {
+    FLOW_MEASURED: ("x_measured", "measured x", (230, 120, 30)),
+    FLOW_TRUE: ("x_true", "true x", (40, 110, 220)),
+    FLOW_REFERENCE: ("x_ref", "reference x_ref", (90, 90, 90)),
+    FLOW_PREDICTED: ("x_predicted", "Koopman prediction", (150, 60, 200)),
+    HEIGHT_ABOVE_DECK: ("h_m", "camera above deck h", (40, 110, 220)),
+    HEIGHT_VEHICLE: ("vehicle_z_m", "vehicle z (world)", (230, 120, 30)),
+    HEIGHT_DECK: ("deck_z_m", "deck z (world)", (60, 160, 60)),
+    VELOCITY_RELATIVE: ("hdot_rel_mps", "hdot relative to deck", (40, 110, 220)),
+    CONTROL_U: ("u_mps2", "u (acceleration over hover)", (200, 40, 40)),
+    GROUND_EFFECT_FACTOR: ("ground_effect_factor", "zeta = T_IGE / T_OGE", (60, 160, 60)),
+}
+
+# Event markers: entity -> (legend name, plotted level, RGB colour, marker shape).
+_EVENTS: dict[str, tuple[str, float, tuple[int, int, int], str]] = {
+    EVENT_CONTROL: ("control event (MPC solved)", 2.0, (200, 40, 40), "Circle"),
+    EVENT_ADAPTATION: ("adaptation event (model updated)", 1.0, (150, 60, 200), "Diamond"),
+    EVENT_INVALID: ("flow measurement invalid", 0.0, (90, 90, 90), "Cross"),
+}
+
+# Every entity a recording holds once a step with a frame and flow has been logged.
+RECORDED_ENTITIES: tuple[str, ...] = (
+    RUN_CONFIG,
+    CAMERA_IMAGE,
+    CAMERA_FLOW,
+    *_SCALARS,
+    *_EVENTS,
+    WORLD,
+    WORLD_VEHICLE,
+    WORLD_VEHICLE_BODY,
+    WORLD_VEHICLE_ROTORS,
+    WORLD_DECK,
+    WORLD_DECK_SURFACE,
+)
+
+# Vehicle drawing (DESIGN.md section 2: X frame, arm about 0.23 m, rotor radius about 0.13 m).
+_ARM_M = 0.23
+_ROTOR_RADIUS_M = 0.13
+
+
+class RecorderClosedError(RuntimeError):
+    """A step was logged after ``close()``."""
+
+
+class NullRecorder:
+    """The ``--no-record`` recorder: same interface, does nothing."""
+
+    path = None
+
+    def log_step(self, rec: StepRecord) -> None:
+        """Ignore the step."""
+
+    def log_event(self, t_s: float, text: str, *, level: str = "INFO") -> None:
+        """Ignore the event."""
+
+    def log_summary(self, metrics: Mapping[str, Any]) -> None:
+        """Ignore the summary."""
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+    def __enter__(self) -> NullRecorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class RerunRecorder:
+    """Writes a landing to an ``.rrd`` file through an explicit ``rr.RecordingStream``."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        run_name: str,
+        application_id: str = "mjland",
+        image_every: int = 1,
+        jpeg_quality: int = 80,
+        flush_every: int = 100,
+        arrow_scale: float = 1.0,
+        config_text: str | None = None,
+        properties: Mapping[str, str | int | float | bool] | None = None,
+        deck_size_m: tuple[float, float] = (12.0, 12.0),
+        deck_thickness_m: float = 0.1,
+    ):
+        if not isinstance(image_every, int) or isinstance(image_every, bool) or image_every < 1:
+            raise ValueError(f"record.image_every: must be an integer >= 1, got {image_every!r}")
+        if not isinstance(jpeg_quality, int) or not 1 <= jpeg_quality <= 100:
+            raise ValueError(f"record.jpeg_quality: must be an integer in 1..100, got {jpeg_quality!r}")
+        if not isinstance(flush_every, int) or flush_every < 1:
+            raise ValueError(f"record.flush_every: must be an integer >= 1, got {flush_every!r}")
+        if not np.isfinite(arrow_scale) or arrow_scale <= 0:
+            raise ValueError(f"record.arrow_scale: must be > 0, got {arrow_scale!r}")
+        self.path = Path(path)
+        if not self.path.parent.is_dir():
+            raise ValueError(f"record.path: folder {self.path.parent} does not exist; create it first")
+        # Imported here so that `--no-record` runs never pay rerun's ~0.35 s import.
+        import cv2
+        import rerun as rr
+
+        from mjland.blueprint import default_blueprint
+
+        self._rr = rr
+        self._cv2 = cv2
+        self._image_every = image_every
+        self._jpeg_params = [cv2.IMWRITE_JPEG_QUALITY, jpeg_quality]
+        self._flush_every = flush_every
+        self._arrow_scale = float(arrow_scale)
+        self._part_path = self.path.with_name(f".{self.path.name}.part")
+        self._closed = False
+        self._frames_seen = 0
+        self._steps_buffered = 0
+        self._reset_buffers()
+
+        self._stream = rr.RecordingStream(application_id)
+        self._stream.save(self._part_path, default_blueprint=default_blueprint())
+        self._stream.send_recording_name(run_name)
+        props = {"run_name": run_name, **(properties or {})}
+        self._stream.send_property("mjland", rr.AnyValues(**props))
+        self._log_static(run_name, config_text, deck_size_m, deck_thickness_m)
+
+    # -- public interface -------------------------------------------------
+
+    def log_step(self, rec: StepRecord) -> None:
+        """Buffer one control step; sent to the file every ``flush_every`` steps."""
+        if self._closed:
+            raise RecorderClosedError("log_step after close(): the recording is already finished")
+        t = float(rec.t_s)
+        self._t.append(t)
+        for name, (field, _, _) in _SCALARS.items():
+            self._scalars[name].append(float(getattr(rec, field)))
+        if rec.solved:
+            self._events[EVENT_CONTROL].append(t)
+        if rec.adapted:
+            self._events[EVENT_ADAPTATION].append(t)
+        if not rec.measurement_valid:
+            self._events[EVENT_INVALID].append(t)
+        self._vehicle_pos.append(rec.vehicle_pos)
+        q = rec.vehicle_quat  # MuJoCo order w, x, y, z; Rerun wants x, y, z, w.
+        self._vehicle_xyzw.append((q[1], q[2], q[3], q[0]))
+        self._deck_xyz.append((rec.deck_pos[0], rec.deck_pos[1], rec.deck_z_m))
+
+        draw_image = False
+        if rec.frame is not None:
+            draw_image = self._frames_seen % self._image_every == 0
+            self._frames_seen += 1
+            if draw_image:
+                self._image_t.append(t)
+                self._image_jpeg.append(self._encode_jpeg(rec.frame))
+        # Arrows go with the image they are drawn on; without a camera frame they stand alone.
+        if rec.flow_points is not None and (draw_image or rec.frame is None):
+            pts = np.asarray(rec.flow_points, dtype=np.float32).reshape(-1, 2)
+            vec = np.asarray(rec.flow_vectors, dtype=np.float32).reshape(-1, 2)
+            if pts.shape != vec.shape:
+                raise ValueError(
+                    f"StepRecord.flow_vectors: shape {vec.shape} must match flow_points {pts.shape}"
+                )
+            self._arrow_t.append(t)
+            self._arrow_origins.append(pts)
+            self._arrow_vectors.append(vec * self._arrow_scale)
+        elif draw_image:
+            # A new image with no flow: clear the previous frame's arrows.
+            self._arrow_t.append(t)
+            self._arrow_origins.append(np.zeros((0, 2), np.float32))
+            self._arrow_vectors.append(np.zeros((0, 2), np.float32))
+
+        self._steps_buffered += 1
+        if self._steps_buffered >= self._flush_every:
+            self._flush()
+
+    def log_event(self, t_s: float, text: str, *, level: str = "INFO") -> None:
+        """A text entry at ``t_s`` on the event log (e.g. touchdown, outcome)."""
+        if self._closed:
+            raise RecorderClosedError("log_event after close(): the recording is already finished")
+        rr = self._rr
+        self._stream.set_time(TIMELINE, duration=_seconds_to_ns(np.asarray([t_s]))[0])
+        self._stream.log(EVENT_LOG, rr.TextLog(text, level=level))
+
+    def log_summary(self, metrics: Mapping[str, Any]) -> None:
+        """The run's metrics as a static text document and a recording property."""
+        if self._closed:
+            raise RecorderClosedError("log_summary after close(): the recording is already finished")
+        rr = self._rr
+        lines = "\n".join(f"| `{k}` | {v} |" for k, v in metrics.items())
+        doc = f"# Metrics\n\n| key | value |\n|---|---|\n{lines}\n"
+        self._stream.log(RUN_SUMMARY, rr.TextDocument(doc, media_type="text/markdown"), static=True)
+        values = {k: v for k, v in metrics.items() if isinstance(v, str | int | float | bool)}
+        if values:
+            self._stream.send_property("metrics", rr.AnyValues(**values))
+
+    def close(self) -> None:
+        """Send what is buffered, finish the file and move it to ``path``; idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._flush()
+        finally:
+            self._stream.flush()
+            self._stream.disconnect()  # closes the file sink and writes the footer
+            os.replace(self._part_path, self.path)
+
+    def __enter__(self) -> RerunRecorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- internals --------------------------------------------------------
+
+    def _reset_buffers(self) -> None:
+        self._t: list[float] = []
+        self._scalars: dict[str, list[float]] = {name: [] for name in _SCALARS}
+        self._events: dict[str, list[float]] = {name: [] for name in _EVENTS}
+        self._vehicle_pos: list[np.ndarray] = []
+        self._vehicle_xyzw: list[tuple[float, float, float, float]] = []
+        self._deck_xyz: list[tuple[float, float, float]] = []
+        self._image_t: list[float] = []
+        self._image_jpeg: list[bytes] = []
+        self._arrow_t: list[float] = []
+        self._arrow_origins: list[np.ndarray] = []
+        self._arrow_vectors: list[np.ndarray] = []
+        self._steps_buffered = 0
+
+    def _encode_jpeg(self, frame: np.ndarray) -> bytes:
+        img = np.asarray(frame)
+        if img.dtype != np.uint8:
+            raise ValueError(f"StepRecord.frame: expected uint8 pixels, got {img.dtype}")
+        if img.ndim == 3 and img.shape[2] == 3:
+            img = img[:, :, ::-1]  # RGB in, OpenCV encodes BGR
+        elif img.ndim != 2:
+            raise ValueError(f"StepRecord.frame: expected HxW or HxWx3, got shape {img.shape}")
+        ok, buf = self._cv2.imencode(".jpg", img, self._jpeg_params)
+        if not ok:
+            raise RuntimeError("JPEG encoding of the camera frame failed")
+        return buf.tobytes()
+
+    def _time(self, t: list[float]):
+        return [self._rr.TimeColumn(TIMELINE, duration=_seconds_to_ns(np.asarray(t)))]
+
+    def _flush(self) -> None:
+        """Send the buffered steps as columns (one chunk per entity)."""
+        rr, s = self._rr, self._stream
+        if self._t:
+            times = self._time(self._t)
+            for name, values in self._scalars.items():
+                s.send_columns(name, times, rr.Scalars.columns(scalars=np.asarray(values)))
+            s.send_columns(
+                WORLD_VEHICLE,
+                times,
+                rr.Transform3D.columns(
+                    translation=np.asarray(self._vehicle_pos, dtype=np.float64).reshape(-1, 3),
+                    quaternion=np.asarray(self._vehicle_xyzw, dtype=np.float64),
+                ),
+            )
+            s.send_columns(
+                WORLD_DECK,
+                times,
+                rr.Transform3D.columns(translation=np.asarray(self._deck_xyz, dtype=np.float64)),
+            )
+        for name, event_t in self._events.items():
+            if event_t:
+                level = np.full(len(event_t), _EVENTS[name][1])
+                s.send_columns(name, self._time(event_t), rr.Scalars.columns(scalars=level))
+        if self._image_t:
+            s.send_columns(
+                CAMERA_IMAGE,
+                self._time(self._image_t),
+                rr.EncodedImage.columns(
+                    blob=self._image_jpeg, media_type=["image/jpeg"] * len(self._image_jpeg)
+                ),
+            )
+        if self._arrow_t:
+            lengths = [len(o) for o in self._arrow_origins]
+            s.send_columns(
+                CAMERA_FLOW,
+                self._time(self._arrow_t),
+                rr.Arrows2D.columns(
+                    origins=np.concatenate(self._arrow_origins),
+                    vectors=np.concatenate(self._arrow_vectors),
+                ).partition(lengths),
+            )
+        self._reset_buffers()
+
+    def _log_static(
+        self,
+        run_name: str,
+        config_text: str | None,
+        deck_size_m: tuple[float, float],
+        deck_thickness_m: float,
+    ) -> None:
+        rr, s = self._rr, self._stream
+        doc = f"# {run_name}\n\nmjland landing recording, timeline `{TIMELINE}` (s).\n"
+        if config_text:
+            doc += f"\n## Configuration\n\n```toml\n{config_text.rstrip()}\n```\n"
+        s.log(RUN_CONFIG, rr.TextDocument(doc, media_type="text/markdown"), static=True)
+        for name, (_, label, color) in _SCALARS.items():
+            s.log(name, rr.SeriesLines(names=label, colors=[color]), static=True)
+        for name, (label, _, color, marker) in _EVENTS.items():
+            s.log(
+                name,
+                rr.SeriesPoints(names=label, colors=[color], markers=marker, marker_sizes=4.0),
+                static=True,
+            )
+        s.log(CAMERA_FLOW, rr.Arrows2D.from_fields(colors=[(255, 40, 40)], radii=0.5), static=True)
+        s.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        c = _ARM_M / np.sqrt(2.0)
+        s45, c45 = np.sin(np.pi / 8), np.cos(np.pi / 8)  # half-angle of a 45 deg yaw
+        rotors = np.array([[c, c, 0.0], [-c, c, 0.0], [-c, -c, 0.0], [c, -c, 0.0]])
+        s.log(
+            WORLD_VEHICLE_BODY,
+            rr.Boxes3D(
+                # Hub and the two diagonal arms of the X frame (arms at +-45 deg about z).
+                half_sizes=[[0.08, 0.08, 0.04], [_ARM_M, 0.015, 0.01], [_ARM_M, 0.015, 0.01]],
+                quaternions=[[0, 0, 0, 1], [0, 0, s45, c45], [0, 0, -s45, c45]],
+                colors=[(50, 50, 60)],
+                fill_mode="solid",
+            ),
+            static=True,
+        )
+        s.log(
+            WORLD_VEHICLE_ROTORS,
+            rr.Cylinders3D(
+                lengths=[0.01] * 4,
+                radii=[_ROTOR_RADIUS_M] * 4,
+                centers=rotors + [0.0, 0.0, 0.03],
+                colors=[(230, 120, 30)],
+            ),
+            static=True,
+        )
+        hx, hy = deck_size_m[0] / 2.0, deck_size_m[1] / 2.0
+        s.log(
+            WORLD_DECK_SURFACE,
+            rr.Boxes3D(
+                half_sizes=[[hx, hy, deck_thickness_m / 2.0]],
+                centers=[[0.0, 0.0, -deck_thickness_m / 2.0]],
+                colors=[(120, 140, 160)],
+                fill_mode="solid",
+            ),
+            static=True,
+        )
+
+
+def _seconds_to_ns(t_s: np.ndarray) -> np.ndarray:
+    """Seconds to whole nanoseconds, rounded (Rerun truncates floats: 2.05 s became 2049999999 ns)."""
+    return np.round(np.asarray(t_s, dtype=np.float64) * 1e9).astype("timedelta64[ns]")
+
+
+def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRecorder | NullRecorder:
+    """A ``RerunRecorder`` writing ``path``, or a ``NullRecorder`` when ``path`` is None."""
+    if path is None:
+        return NullRecorder()
+    return RerunRecorder(path, run_name=run_name, **options)
