@@ -1,0 +1,170 @@
+"""Keyframe-to-current point correspondences from OpenCV: sparse LK, dense DIS, ECC; pure."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+
+class MatchFailed(Exception):
+    """No usable correspondences for this frame; the message says why."""
+
+
+def _central_mask(shape: tuple[int, int], margin_px: int) -> np.ndarray:
+    mask = np.zeros(shape, dtype=np.uint8)
+    h, w = shape
+    mask[margin_px : h - margin_px, margin_px : w - margin_px] = 255
+    return mask
+
+
+class LucasKanadeMatcher:
+    """Shi-Tomasi corners on the keyframe, tracked into each frame by pyramidal LK."""
+
+    def __init__(
+        self,
+        *,
+        max_corners: int = 100,
+        quality_level: float = 0.01,
+        min_distance_px: float = 6.0,
+        win_px: int = 13,
+        pyr_levels: int = 3,
+        min_features: int = 12,
+    ):
+        self.max_corners = max_corners
+        self.quality_level = quality_level
+        self.min_distance_px = min_distance_px
+        self.win = (win_px, win_px)
+        self.pyr_levels = pyr_levels
+        self.min_features = min_features
+        self.criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-3)
+        self._key_img = None
+        self._key_pts = np.zeros((0, 1, 2), np.float32)
+        self._cur_pts = self._key_pts
+
+    def anchor(self, gray: np.ndarray) -> int:
+        """Make ``gray`` the keyframe; returns the number of features found."""
+        mask = _central_mask(gray.shape, self.win[0] // 2 + 2)
+        pts = cv2.goodFeaturesToTrack(
+            gray, self.max_corners, self.quality_level, self.min_distance_px, mask=mask, blockSize=5
+        )
+        if pts is None or len(pts) < self.min_features:
+            n = 0 if pts is None else len(pts)
+            raise MatchFailed(f"too few features on the keyframe ({n} < {self.min_features})")
+        self._key_pts = pts.astype(np.float32)
+        self._cur_pts = self._key_pts.copy()
+        self._key_img = gray.copy()
+        return len(pts)
+
+    def match(self, gray: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Keyframe and current pixel positions (N x 2) of the tracks still alive."""
+        if self._key_img is None or len(self._key_pts) == 0:
+            raise MatchFailed("no keyframe")
+        # (OpenCV's Python binding takes images here, not prebuilt pyramids.)
+        nxt, status, _ = cv2.calcOpticalFlowPyrLK(
+            self._key_img,
+            gray,
+            self._key_pts,
+            self._cur_pts.copy(),
+            winSize=self.win,
+            maxLevel=self.pyr_levels,
+            criteria=self.criteria,
+            flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+        )
+        if nxt is None:
+            raise MatchFailed("LK returned no tracks")
+        h, w = gray.shape
+        p = nxt.reshape(-1, 2)
+        ok = (status.reshape(-1) == 1) & np.all(np.isfinite(p), axis=1)
+        ok &= (p[:, 0] >= 0) & (p[:, 0] <= w - 1) & (p[:, 1] >= 0) & (p[:, 1] <= h - 1)
+        # Failed tracks stay at their last position as the next initial guess.
+        self._cur_pts[ok] = nxt[ok]
+        return self._key_pts.reshape(-1, 2)[ok].astype(float), p[ok].astype(float)
+
+    def alive_fraction(self, n_alive: int) -> float:
+        """Fraction of the keyframe's features still tracked."""
+        return n_alive / max(len(self._key_pts), 1)
+
+
+class DISMatcher:
+    """Dense DIS flow from the keyframe, sampled on a grid of textured pixels."""
+
+    def __init__(self, *, stride_px: int = 8, margin_px: int = 8, min_features: int = 12):
+        self.dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
+        self.stride = stride_px
+        self.margin = margin_px
+        self.min_features = min_features
+        self._key = None
+        self._grid = np.zeros((0, 2), np.float32)
+        self._flow = None
+
+    def anchor(self, gray: np.ndarray) -> int:
+        """Make ``gray`` the keyframe; grid points where the gradient is strong enough."""
+        h, w = gray.shape
+        ys, xs = np.mgrid[self.margin : h - self.margin : self.stride,
+                          self.margin : w - self.margin : self.stride]
+        gx = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3)
+        gy = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3)
+        mag = cv2.GaussianBlur(np.hypot(gx, gy), (0, 0), 2.0)
+        g = mag[ys, xs]
+        keep = g > 0.25 * np.median(mag)
+        if keep.sum() < self.min_features:
+            raise MatchFailed(f"too few textured grid points ({int(keep.sum())})")
+        self._grid = np.column_stack([xs[keep], ys[keep]]).astype(np.float32)
+        self._key = gray.copy()
+        self._flow = None
+        return len(self._grid)
+
+    def match(self, gray: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Keyframe grid points and where DIS moves them in ``gray``."""
+        if self._key is None:
+            raise MatchFailed("no keyframe")
+        flow = self.dis.calc(self._key, gray, self._flow)
+        self._flow = flow
+        xi = self._grid[:, 0].astype(int)
+        yi = self._grid[:, 1].astype(int)
+        cur = self._grid + flow[yi, xi]
+        return self._grid.astype(float), cur.astype(float)
+
+    def alive_fraction(self, n_alive: int) -> float:
+        """Fraction of grid points still used."""
+        return n_alive / max(len(self._grid), 1)
+
+
+class ECCMatcher:
+    """Direct registration: ECC homography from the keyframe, sampled on a grid."""
+
+    def __init__(self, *, iterations: int = 30, eps: float = 1e-5, grid: int = 7):
+        self.criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, iterations, eps)
+        self.grid_n = grid
+        self._key = None
+        self._warp = np.eye(3, dtype=np.float32)
+
+    def anchor(self, gray: np.ndarray) -> int:
+        """Make ``gray`` the keyframe (float copy); the warp restarts at identity."""
+        self._key = gray.astype(np.float32)
+        self._warp = np.eye(3, dtype=np.float32)
+        h, w = gray.shape
+        xs = np.linspace(0.15 * w, 0.85 * w, self.grid_n)
+        ys = np.linspace(0.15 * h, 0.85 * h, self.grid_n)
+        self._grid = np.array([(x, y) for y in ys for x in xs])
+        return len(self._grid)
+
+    def match(self, gray: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grid points of the keyframe and their images under the registered homography."""
+        if self._key is None:
+            raise MatchFailed("no keyframe")
+        warp = self._warp.copy()
+        try:
+            _, warp = cv2.findTransformECC(
+                self._key, gray.astype(np.float32), warp, cv2.MOTION_HOMOGRAPHY,
+                self.criteria, None, 3,
+            )
+        except cv2.error as exc:
+            raise MatchFailed(f"ECC did not converge ({str(exc).splitlines()[-1][:60]})") from None
+        self._warp = warp
+        g = np.column_stack([self._grid, np.ones(len(self._grid))]) @ warp.astype(float).T
+        return self._grid.copy(), g[:, :2] / g[:, 2:3]
+
+    def alive_fraction(self, n_alive: int) -> float:
+        """All grid points always exist."""
+        return 1.0

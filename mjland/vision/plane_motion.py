@@ -1,0 +1,105 @@
+"""Camera motion relative to a plane from point correspondences; pure numpy.
+
+A plane with unit normal ``n`` (camera frame, pointing from the camera to the plane)
+at distance ``d1`` maps keyframe rays ``x1`` to current rays ``x2`` by the
+plane-induced homography ``x2 ~ R (I + w n^T) x1`` with ``w = R^T t / d1``
+(``X2 = R X1 + t``). Then the height ratio is ``h2 / h1 = 1 + n.w`` exactly, and
+the camera's displacement over ``d1`` is ``-w`` in keyframe axes: the divergence
+``x = hdot / h`` follows from ``log(h2 / h1)`` over time, the ventral flow from ``-w``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+LEVEL_NORMAL = np.array([0.0, 0.0, 1.0])
+
+
+def rotation_from_vector(rotvec: np.ndarray) -> np.ndarray:
+    """Rodrigues: the rotation matrix exp([r]x) of a rotation vector (rad)."""
+    r = np.asarray(rotvec, dtype=float)
+    theta = float(np.linalg.norm(r))
+    k = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    if theta < 1e-12:
+        return np.eye(3) + k
+    a = np.sin(theta) / theta
+    b = (1.0 - np.cos(theta)) / theta**2
+    return np.eye(3) + a * k + b * (k @ k)
+
+
+@dataclass(frozen=True)
+class PlaneMotion:
+    """Result of ``fit_plane_motion``: ``w``, residual rotation, ratio, inliers, residual."""
+
+    w: np.ndarray
+    rotation: np.ndarray
+    height_ratio: float
+    inliers: np.ndarray
+    residual_px: float
+
+    @property
+    def displacement_over_height(self) -> np.ndarray:
+        """Camera displacement over the keyframe plane distance, keyframe axes (-w)."""
+        return -self.w
+
+
+def _project(rays: np.ndarray) -> np.ndarray:
+    return rays[:, :2] / rays[:, 2:3]
+
+
+def _predict(rays1: np.ndarray, w: np.ndarray, rot: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    a = rays1 @ normal
+    return _project((rays1 + np.outer(a, w)) @ rot.T)
+
+
+def fit_plane_motion(
+    rays1: np.ndarray,
+    rays2: np.ndarray,
+    normal: np.ndarray = LEVEL_NORMAL,
+    *,
+    focal_px: float,
+    fit_rotation: bool = True,
+    huber_px: float = 0.3,
+    iterations: int = 4,
+    weights: np.ndarray | None = None,
+) -> PlaneMotion:
+    """Robust (Huber IRLS) Gauss-Newton fit of ``x2 ~ R_res (I + w n^T) x1``.
+
+    ``rays2`` are already derotated by the gyro; ``R_res`` (fitted when
+    ``fit_rotation``) absorbs what the gyro missed. Residuals are in pixels.
+    """
+    x1 = np.asarray(rays1, dtype=float)
+    x1 = x1 / x1[:, 2:3]
+    obs = _project(np.asarray(rays2, dtype=float))
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    a = x1 @ n
+    X, Y = x1[:, 0], x1[:, 1]
+    npts = x1.shape[0]
+    wts = np.ones(npts) if weights is None else np.asarray(weights, dtype=float).copy()
+    rot = np.eye(3)
+    w = np.zeros(3)
+    ncols = 6 if fit_rotation else 3
+    for _ in range(iterations):
+        # Observations expressed in the current residual-rotation frame, z = 1.
+        o = _project(np.column_stack([obs, np.ones(npts)]) @ rot)
+        u2, v2 = o[:, 0], o[:, 1]
+        rows_u = np.column_stack([a, np.zeros(npts), -a * u2, -u2 * Y, 1 + u2 * X, -Y])
+        rows_v = np.column_stack([np.zeros(npts), a, -a * v2, -1 - v2 * Y, v2 * X, X])
+        A = np.vstack([rows_u[:, :ncols], rows_v[:, :ncols]])
+        b = np.concatenate([u2 - X, v2 - Y])
+        sw = np.sqrt(np.concatenate([wts, wts]))
+        theta, *_ = np.linalg.lstsq(A * sw[:, None], b * sw, rcond=None)
+        w = theta[:3]
+        if fit_rotation:
+            rot = rot @ rotation_from_vector(theta[3:6])
+        err_px = focal_px * np.linalg.norm(_predict(x1, w, rot, n) - obs, axis=1)
+        huber = np.where(err_px <= huber_px, 1.0, huber_px / np.maximum(err_px, 1e-12))
+        wts = huber if weights is None else huber * weights
+    err_px = focal_px * np.linalg.norm(_predict(x1, w, rot, n) - obs, axis=1)
+    inliers = err_px <= 3.0 * huber_px
+    res = float(np.sqrt(np.mean(err_px[inliers] ** 2))) if inliers.any() else float("inf")
+    ratio = float(1.0 + n @ w)
+    return PlaneMotion(w=w, rotation=rot, height_ratio=ratio, inliers=inliers, residual_px=res)
