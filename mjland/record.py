@@ -92,6 +92,8 @@ RECORDED_ENTITIES: tuple[str, ...] = (
 )
 
 # Vehicle drawing (DESIGN.md section 2: X frame, arm about 0.23 m, rotor radius about 0.13 m).
+# The deck is drawn with its top face at the deck surface height; its default size is
+# models/platform.xml's 20 m x 20 m box.
 _ARM_M = 0.23
 _ROTOR_RADIUS_M = 0.13
 
@@ -139,7 +141,7 @@ class RerunRecorder:
         arrow_scale: float = 1.0,
         config_text: str | None = None,
         properties: Mapping[str, str | int | float | bool] | None = None,
-        deck_size_m: tuple[float, float] = (12.0, 12.0),
+        deck_size_m: tuple[float, float] = (20.0, 20.0),
         deck_thickness_m: float = 0.1,
     ):
         if not isinstance(image_every, int) or isinstance(image_every, bool) or image_every < 1:
@@ -207,7 +209,8 @@ class RerunRecorder:
                 self._image_t.append(t)
                 self._image_jpeg.append(self._encode_jpeg(rec.frame))
         # Arrows go with the image they are drawn on; without a camera frame they stand alone.
-        if rec.flow_points is not None and (draw_image or rec.frame is None):
+        has_flow = rec.flow_points is not None and rec.flow_vectors is not None
+        if has_flow and (draw_image or rec.frame is None):
             pts = np.asarray(rec.flow_points, dtype=np.float32).reshape(-1, 2)
             vec = np.asarray(rec.flow_vectors, dtype=np.float32).reshape(-1, 2)
             if pts.shape != vec.shape:

@@ -119,10 +119,10 @@ def replay(
 
 
 def _serve_web(rrd: Path, *, bind: str, port: int | None) -> int:
-    if port is not None and not (isinstance(port, int) and 0 < port < 65536):
-        raise ReplayError(f"replay.port: must be an integer in 1..65535, got {port!r}")
+    if port is not None and not (isinstance(port, int) and 0 <= port < 65536):
+        raise ReplayError(f"replay.port: must be an integer in 0..65535 (0: any free), got {port!r}")
     try:
-        web_port = port if port is not None else free_port(bind)
+        web_port = port if port else free_port(bind)
         grpc_port = free_port(bind)
         while grpc_port == web_port:
             grpc_port = free_port(bind)
