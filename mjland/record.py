@@ -196,7 +196,7 @@ class RerunRecorder:
             self._events[EVENT_ADAPTATION].append(t)
         if not rec.measurement_valid:
             self._events[EVENT_INVALID].append(t)
-        self._vehicle_pos.append(rec.vehicle_pos)
+        self._vehicle_pos.append(np.array(rec.vehicle_pos, dtype=np.float64))  # copy: a view may move
         q = rec.vehicle_quat  # MuJoCo order w, x, y, z; Rerun wants x, y, z, w.
         self._vehicle_xyzw.append((q[1], q[2], q[3], q[0]))
         self._deck_xyz.append((rec.deck_pos[0], rec.deck_pos[1], rec.deck_z_m))
