@@ -9,6 +9,7 @@ numpy array of times and return the same shape.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,16 +51,26 @@ class HeaveProfile:
         out = -(np.sin(arg) @ (self.amplitudes_m * self.omegas_rad_s**2))
         return float(out) if t_arr.ndim == 0 else out
 
+    def __post_init__(self):
+        # Plain-float terms for ``state``: numpy's per-call overhead dominates at n = 10.
+        terms = tuple(
+            (float(w), float(th), float(a), float(a * w), float(a * w * w))
+            for w, th, a in zip(self.omegas_rad_s, self.phases_rad, self.amplitudes_m, strict=True)
+        )
+        object.__setattr__(self, "_terms", terms)
+
     def state(self, t_s: float) -> tuple[float, float, float]:
         """(position, velocity, acceleration) at one scalar time: the Scene's per-step call."""
-        arg = self.omegas_rad_s * t_s + self.phases_rad
-        sn = np.sin(arg)
-        aw = self.amplitudes_m * self.omegas_rad_s
-        return (
-            self.z0_m + float(sn @ self.amplitudes_m),
-            float(np.cos(arg) @ aw),
-            -float(sn @ (aw * self.omegas_rad_s)),
-        )
+        z = self.z0_m
+        v = 0.0
+        acc = 0.0
+        for w, th, a, aw, aww in self._terms:
+            arg = w * t_s + th
+            sn = math.sin(arg)
+            z += a * sn
+            v += aw * math.cos(arg)
+            acc -= aww * sn
+        return z, v, acc
 
     @property
     def max_heave_m(self) -> float:

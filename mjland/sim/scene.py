@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from mjland.config import Config, ConfigError, resolve_path
+from mjland.errors import InputError
 from mjland.sim import ge_callback
 from mjland.sim.ground_effect import RotorGeometry, make_factor_function
 from mjland.sim.platform import heave_profile
@@ -36,18 +37,22 @@ _DOWN = np.array([0.0, 0.0, -1.0])
 _RAY_CUTOFF_M = 100.0
 
 
+class SceneModelError(InputError):
+    """The scene's MJCF file is missing, malformed, or lacks a part mjland needs."""
+
+
 def load_model(path: str | Path) -> mujoco.MjModel:
     """Compile the MJCF scene, with an error naming the file and what is wrong."""
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(
+        raise SceneModelError(
             f"scene.model_path: model file not found: {p} (the default is models/scene.xml "
             "in the mjland repository)"
         )
     try:
         return mujoco.MjModel.from_xml_path(str(p))
     except ValueError as exc:
-        raise ValueError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
+        raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
 
 
 def substeps_per_control(control_dt_s: float, timestep_s: float) -> int:
@@ -81,12 +86,26 @@ class Scene:
         self.vehicle_params = self._vehicle_params(m)
         self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle)
         self._tipover_cos = math.cos(math.radians(config.vehicle.tipover_deg))
-        # Per-substep state written by the callback (preallocated: no per-step allocation).
+        # Per-substep state written by the callback (preallocated: no per-step allocation),
+        # and views into MjData/MjModel memory (valid for the data's lifetime).
+        d = self.data
         self._heights = np.full(4, np.inf)
         self._factors = np.ones(4)
         self._geomid = np.zeros(1, dtype=np.int32)
         self._gain = m.actuator_gainprm[:, 0]
-        self._ref = (self.profile.z0_m, 0.0, 0.0, 0.0)  # t_k, z_k, v_k, a_k set per control step
+        self._ctrl = d.ctrl
+        self._qvel = d.qvel
+        self._rotor_xpos = [d.site_xpos[sid] for sid in self._rotor_sites]
+        a0 = self._rotor_act[0]
+        contiguous = self._rotor_act == list(range(a0, a0 + 4))
+        self._rotor_ctrl = slice(a0, a0 + 4) if contiguous else self._rotor_act
+        self._badqacc = d.warning[self._warn_badqacc]  # a live view of the warning counter
+        self._qpos = d.qpos
+        f = self._free_qpos
+        self._quat_view = d.qpos[f + 3 : f + 7]
+        self._gyro_view = d.sensordata[self._gyro]
+        self._vz_idx = self._free_dof + 2
+        self._ref = (0.0, self.profile.z0_m, 0.0, 0.0)  # (t_k, z, v, a) of the deck profile
         self._closed = False
         ge_callback.register(self.data, self._on_substep)
         self.reset(3.0, 0.0)
@@ -96,7 +115,7 @@ class Scene:
         def need(kind, name):
             i = mujoco.mj_name2id(m, kind, name)
             if i < 0:
-                raise ValueError(
+                raise SceneModelError(
                     f"scene.model_path: the model has no {kind.name[4:].lower()} named {name!r} "
                     "(mjland needs models/scene.xml's quadrotor and deck)"
                 )
@@ -126,7 +145,7 @@ class Scene:
         self._gyro = slice(m.sensor_adr[gyro], m.sensor_adr[gyro] + 3)
         self._accel = slice(m.sensor_adr[accel], m.sensor_adr[accel] + 3)
         if np.linalg.norm(m.cam_pos[self._cam]) > 1e-9 or m.cam_bodyid[self._cam] != self._quad:
-            raise ValueError("scene.model_path: camera 'down' must sit at the quad body origin")
+            raise SceneModelError("scene.model_path: camera 'down' must sit at the quad body origin")
         # Rest deck surface height (qpos = 0) and the deck's mass for the servo feedforward.
         d0 = mujoco.MjData(m)
         mujoco.mj_kinematics(m, d0)
@@ -162,11 +181,11 @@ class Scene:
         h0 = float(h0_m)
         v0 = float(v0_mps)
         if not math.isfinite(h0) or h0 <= 0:
-            raise ValueError(f"run.h0_m: initial height must be a finite number > 0, got {h0_m!r}")
+            raise InputError(f"run.h0_m: initial height must be a finite number > 0, got {h0_m!r}")
         if not math.isfinite(v0):
-            raise ValueError(f"run.v0_mps: initial velocity must be finite, got {v0_mps!r}")
+            raise InputError(f"run.v0_mps: initial velocity must be finite, got {v0_mps!r}")
         if h0 <= self.camera_above_feet_m:
-            raise ValueError(
+            raise InputError(
                 f"run.h0_m: {h0} m puts the feet in the deck; the camera sits "
                 f"{self.camera_above_feet_m:.3f} m above the feet, so h0_m must exceed that"
             )
@@ -181,7 +200,7 @@ class Scene:
         d.qpos[q + 3 : q + 7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[self._free_dof + 2] = vp + v0
         self._ref = (0.0, zp, vp, ap)
-        d.ctrl[self._rotor_act] = self.inner_loop.hover_thrust_n
+        d.ctrl[self._rotor_ctrl] = self.inner_loop.hover_thrust_n
         self._gain[self._rotor_act] = 1.0
         self._thrust_cmd = np.full(4, self.inner_loop.hover_thrust_n)
         self.inner_loop.yaw_ref_rad = 0.0
@@ -218,19 +237,22 @@ class Scene:
     # ---- stepping ---------------------------------------------------------------
     def step(self, u_mps2: float, ventral_flow: tuple[float, float] | None = None) -> None:
         """One control period: inner loop u -> thrusts, then n_substeps physics steps with ground effect."""
-        self._check_open()
+        if self._closed:
+            self._check_open()
         d = self.data
         thrusts = self.inner_loop.command(
-            float(u_mps2), d.qpos[self._free_qpos + 3 : self._free_qpos + 7],
-            d.sensordata[self._gyro], ventral_flow,
+            float(u_mps2), self._quat_view, self._gyro_view, ventral_flow
         )
         self._thrust_cmd[:] = thrusts
-        d.ctrl[self._rotor_act] = thrusts
+        self._ctrl[self._rotor_ctrl] = thrusts
         t = d.time
-        zp, vp, ap = self.profile.state(t)
-        self._ref = (t, zp, vp, ap)
+        if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
+            self._ref = (t, *self.profile.state(t))
         mujoco.mj_step(self.model, d, self.n_substeps)
-        err = abs(self.heave_tracking_error_m)
+        t = d.time
+        ref = (t, *self.profile.state(t))
+        self._ref = ref
+        err = abs(d.site_xpos[self._deck_site, 2] - ref[1])
         if err > self._max_track_err:
             self._max_track_err = err
         if self._outcome is None:
@@ -238,23 +260,24 @@ class Scene:
 
     def _on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """mjcb_control: ground effect per rotor, deck servo set-point, first foot-deck contact."""
-        xpos = d.site_xpos
-        heights = self._heights
-        factors = self._factors
-        gain = self._gain
-        for i, sid in enumerate(self._rotor_sites):
-            dist = mujoco.mj_ray(m, d, xpos[sid], _DOWN, None, 1, self._quad, self._geomid)
-            z = dist if dist >= 0.0 else math.inf
-            heights[i] = z
-            if self._ge_enabled:
-                f = self._factor(z)
-                factors[i] = f
-                gain[self._rotor_act[i]] = f
+        # Plain Python floats and one slice write per array: this runs 5 times per control step.
+        ray = mujoco.mj_ray
+        quad = self._quad
+        geomid = self._geomid
+        inf = math.inf
+        heights = [ray(m, d, p, _DOWN, None, 1, quad, geomid) for p in self._rotor_xpos]
+        heights = [z if z >= 0.0 else inf for z in heights]
+        self._heights[:] = heights
+        if self._ge_enabled:
+            factor = self._factor
+            factors = [factor(z) for z in heights]
+            self._factors[:] = factors
+            self._gain[self._rotor_ctrl] = factors
         t_k, z_k, v_k, a_k = self._ref
         s = d.time - t_k
-        v_ref = v_k + a_k * s
-        d.ctrl[self._servo] = z_k + (v_k + 0.5 * a_k * s) * s - self.deck_rest_surface_z_m
-        d.ctrl[self._ff] = self._deck_mass * a_k + self._servo_kv * v_ref
+        ctrl = self._ctrl
+        ctrl[self._servo] = z_k + (v_k + 0.5 * a_k * s) * s - self.deck_rest_surface_z_m
+        ctrl[self._ff] = self._deck_mass * a_k + self._servo_kv * (v_k + a_k * s)
         if d.ncon and self._touchdown_time_s is None:
             self._detect_touchdown(d)
 
@@ -270,16 +293,13 @@ class Scene:
                 return
 
     def _check_end(self) -> str | None:
-        d = self.data
-        if (
-            not np.isfinite(d.qpos).all()
-            or not np.isfinite(d.qvel).all()
-            or int(d.warning[self._warn_badqacc].number) > self._badqacc0
-        ):
+        q = self._qpos
+        v = self._qvel
+        if not math.isfinite(q @ q + v @ v) or self._badqacc.number > self._badqacc0:
             return "fault"
         if self._touchdown_time_s is not None:
             return "touchdown"
-        w, x, y, _ = d.xquat[self._quad]
+        _, x, y, _ = self._quat_view
         if 1.0 - 2.0 * (x * x + y * y) < self._tipover_cos:
             return "tipover"
         return None
@@ -426,7 +446,9 @@ class Scene:
     @property
     def heave_tracking_error_m(self) -> float:
         """Deck surface height minus the profile's, now (m)."""
-        return self.deck_height_m - self.profile.position(self.data.time)
+        t = self.data.time
+        ref_z = self._ref[1] if self._ref[0] == t else self.profile.position(t)
+        return self.deck_height_m - ref_z
 
     @property
     def max_heave_tracking_error_m(self) -> float:

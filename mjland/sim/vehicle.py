@@ -65,9 +65,8 @@ class InnerLoop:
         mix = np.array(rows)
         if abs(np.linalg.det(mix)) < 1e-9:
             raise ValueError("InnerLoop: rotor layout gives a singular mixer")
-        self._unmix = np.linalg.inv(mix)
-        self._wrench = np.zeros(4)
-        self._thrusts = np.zeros(4)
+        # Rows of the inverse mixer as plain floats: this runs every control step.
+        self._unmix = tuple(tuple(float(v) for v in row) for row in np.linalg.inv(mix))
         self._max_tilt_rad = math.radians(config.max_tilt_deg)
         self.yaw_ref_rad = 0.0
         self.saturated = False
@@ -87,24 +86,31 @@ class InnerLoop:
         roll = min(max(-k * float(ventral_flow[1]), -lim), lim)
         return roll, pitch
 
-    def command(self, u_mps2: float, quat, body_rates, ventral_flow=None) -> np.ndarray:
+    def command(self, u_mps2: float, quat, body_rates, ventral_flow=None) -> list[float]:
         """Four rotor thrust commands (N, clipped to [0, thrust_max]); sets ``saturated``."""
         p = self.params
         c = self.config
         roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
         roll_ref, pitch_ref = self.tilt_command(ventral_flow)
         tilt_cos = max(math.cos(roll) * math.cos(pitch), 0.5)
-        collective = p.mass_kg * (p.gravity_mps2 + u_mps2) / tilt_cos
+        fz = p.mass_kg * (p.gravity_mps2 + u_mps2) / tilt_cos
         ix, iy, iz = p.inertia_kgm2
+        wx, wy, wz = body_rates[0], body_rates[1], body_rates[2]
         yaw_err = (self.yaw_ref_rad - yaw + math.pi) % (2.0 * math.pi) - math.pi
-        w = self._wrench
-        w[0] = collective
-        w[1] = ix * (c.attitude_kp * (roll_ref - roll) - c.attitude_kd * body_rates[0])
-        w[2] = iy * (c.attitude_kp * (pitch_ref - pitch) - c.attitude_kd * body_rates[1])
-        w[3] = iz * (c.yaw_kp * yaw_err - c.yaw_kd * body_rates[2])
-        t = np.dot(self._unmix, w, out=self._thrusts)
-        lo, hi = t.min(), t.max()
-        self.saturated = bool(lo < 0.0 or hi > p.thrust_max_n)
-        if self.saturated:
-            np.clip(t, 0.0, p.thrust_max_n, out=t)
-        return t
+        tx = ix * (c.attitude_kp * (roll_ref - roll) - c.attitude_kd * wx)
+        ty = iy * (c.attitude_kp * (pitch_ref - pitch) - c.attitude_kd * wy)
+        tz = iz * (c.yaw_kp * yaw_err - c.yaw_kd * wz)
+        t_max = p.thrust_max_n
+        out = []
+        saturated = False
+        for r0, r1, r2, r3 in self._unmix:
+            t = r0 * fz + r1 * tx + r2 * ty + r3 * tz
+            if t < 0.0:
+                t = 0.0
+                saturated = True
+            elif t > t_max:
+                t = t_max
+                saturated = True
+            out.append(t)
+        self.saturated = saturated
+        return out
