@@ -92,7 +92,10 @@ def land(
     traj = Trajectory(n_max)
     outcome, fault_reason, touchdown_speed = "timeout", None, None
     scene = Scene(config)
-    recorder = make_recorder(rec_path, run_name=name)
+    rec_options = (
+        {"config_text": dump_toml(config), "image_every": config.sensor.frame_divisor} if rec_path else {}
+    )
+    recorder = make_recorder(rec_path, run_name=name, **rec_options)
     bar = _progress(progress, run.max_time_s)
     try:
         scene.reset(run.h0_m, run.v0_mps)
@@ -167,9 +170,11 @@ def land(
         stats = controller.stats
         theory = controller.theory_report()
         sensor_stats = getattr(sensor, "invalid_count", None)
+    except BaseException:
+        recorder.close()  # an unexpected error still leaves a valid recording
+        raise
     finally:
         bar.close()
-        recorder.close()
         scene.close()
         close = getattr(locals().get("sensor"), "close", None)
         if close is not None:
@@ -197,6 +202,10 @@ def land(
     metrics["fault_reason"] = fault_reason
     metrics["invalid_frames"] = sensor_stats
     metrics.update(theory)
+    try:
+        recorder.log_summary(metrics)
+    finally:
+        recorder.close()
     if out is not None:
         traj.save(out / TRAJECTORY)
         write_json_atomic(out / METRICS, metrics)
