@@ -170,6 +170,13 @@ class KoopmanConfig:
     # Dictionary phi(x): "paper" {x, x^2}; "affine" {x, x^2, 1} (DESIGN.md section 8);
     # "poly<N>", "poly<N>_affine". Must match the model file's.
     observables: str = "affine"
+    # Forgetting as weighted least squares ("wls") or on the errors only ("paper").
+    weighting: str = "wls"
+    # "state_first": B is corrected only by the input's part outside span(z) (a saturated
+    # or state-following input leaves B alone); "min_norm": the paper's plain pseudo-inverse.
+    split: str = "state_first"
+    # Skip an update whose window has fewer kept directions than this.
+    min_rank: int = 1
 
     def __post_init__(self):
         from mjland.koopman.observables import ALLOWED_NAMES_TEXT, make_observables
@@ -183,6 +190,9 @@ class KoopmanConfig:
                 f"koopman.observables: got {self.observables!r}; allowed: {ALLOWED_NAMES_TEXT}"
             ) from None
         _int("koopman", "window", self.window, 1)
+        _choice("koopman", "weighting", self.weighting, ("wls", "paper"))
+        _choice("koopman", "split", self.split, ("state_first", "min_norm"))
+        _int("koopman", "min_rank", self.min_rank, 1)
         _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
         _in_range("koopman", "rcond", self.rcond, 0.0, 1.0)
 

@@ -209,3 +209,58 @@ def test_model_views_are_read_only():
     law.reset(np.eye(2), np.zeros((2, 1)))
     with pytest.raises(ValueError):
         law.A[0, 0] = 3.0
+
+
+def test_state_first_equals_joint_least_squares_on_an_excited_window():
+    """Frisch-Waugh-Lovell: on a full-rank window the two splits give the same update."""
+    rng = np.random.default_rng(7)
+    a, b = _system(rng)
+    a0, b0 = _system(rng)
+    results = {}
+    for split in ("state_first", "min_norm"):
+        law = WindowedAdaptation(window=10, forgetting=0.9, rcond=1e-6, constant_index=2, split=split)
+        law.reset(a0, b0)
+        sample_rng = np.random.default_rng(8)
+        for _ in range(10):
+            z_prev, u, z = _sample(sample_rng, a, b)
+            law.observe(z_prev, u, z + sample_rng.normal(scale=1e-3, size=3) * [1, 1, 0])
+        res = law.update()
+        assert res.applied and res.rank == 4
+        results[split] = np.hstack([res.dA, res.dB])
+    np.testing.assert_allclose(results["state_first"], results["min_norm"], atol=EXACT_TOL)
+
+
+def _window_error(law, u):
+    zp, zn = law._z_prev[: law.n_samples], law._z[: law.n_samples]
+    return float(np.abs(zn - zp @ law.A.T - u * law.B[:, 0]).max())
+
+
+def test_saturated_input_leaves_b_alone_under_state_first():
+    """u held at a bound and a constant observable: B is not identifiable from the window.
+
+    The min-norm split moves B by the input's magnitude (it flipped B's sign and
+    crashed a TTAC landing); state-first puts the correction in the constant column.
+    """
+    rng = np.random.default_rng(9)
+    a, b_model = _system(rng)
+    b_true = b_model * 0.5
+    b_true[2] = 0.0
+    changes = {}
+    for split in ("state_first", "min_norm"):
+        law = WindowedAdaptation(window=10, forgetting=0.9, rcond=1e-2, constant_index=2, split=split)
+        law.reset(a, b_model)
+        x = -0.2
+        for _ in range(10):
+            z_prev = np.array([x, x * x, 1.0])
+            z = a @ z_prev + b_true[:, 0] * -5.0
+            law.observe(z_prev, -5.0, z)
+            x = z[0]
+        before = _window_error(law, -5.0)
+        res = law.update()
+        assert res.applied
+        changes[split] = float(np.abs(res.dB).max())
+        # Either way the window's errors are explained, up to the directions that the
+        # truncation (rcond 1e-2) drops: measured 0.4% (state-first), 0.02% (min-norm).
+        assert _window_error(law, -5.0) < 0.01 * before
+    assert changes["state_first"] == 0.0
+    assert changes["min_norm"] > 1e-4

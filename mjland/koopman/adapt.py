@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 WEIGHTINGS = ("wls", "paper")
+SPLITS = ("state_first", "min_norm")
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,6 +54,7 @@ class WindowedAdaptation:
         constant_index: int | None = None,
         *,
         weighting: str = "wls",
+        split: str = "state_first",
         min_rank: int = 1,
     ):
         if isinstance(window, bool) or not isinstance(window, int) or window < 1:
@@ -63,6 +65,8 @@ class WindowedAdaptation:
             raise ValueError(f"adaptation rcond: must be in [0, 1], got {rcond!r}")
         if weighting not in WEIGHTINGS:
             raise ValueError(f"adaptation weighting: got {weighting!r}; allowed: {', '.join(WEIGHTINGS)}")
+        if split not in SPLITS:
+            raise ValueError(f"adaptation split: got {split!r}; allowed: {', '.join(SPLITS)}")
         if isinstance(min_rank, bool) or not isinstance(min_rank, int) or min_rank < 1:
             raise ValueError(f"adaptation min_rank: must be an integer >= 1, got {min_rank!r}")
         self.window = window
@@ -70,6 +74,7 @@ class WindowedAdaptation:
         self.rcond = float(rcond)
         self.constant_index = constant_index
         self.weighting = weighting
+        self.split = split
         self.min_rank = min_rank
         # Weight of each ring slot by age (0 = newest); the regressors' weights per the form.
         self._age_weights = self.forgetting ** np.arange(window, dtype=float)
@@ -172,17 +177,16 @@ class WindowedAdaptation:
         if self.weighting == "wls":
             regressors = regressors * weights
         try:
-            u_svd, s, vt = np.linalg.svd(regressors, full_matrices=False)
+            if self.split == "min_norm":
+                correction, rank = _min_norm(errors, regressors, self.rcond)
+            else:
+                correction, rank = _state_first(errors, regressors, self.rcond)
         except np.linalg.LinAlgError as exc:
             return skip(f"skipped: SVD of the window did not converge ({exc})")
-        if s.size == 0 or not s[0] > 0.0:
+        if rank == 0:
             return skip("skipped: the window's regressors are all zero (rank 0)")
-        keep = s > self.rcond * s[0]
-        rank = int(np.count_nonzero(keep))
         if rank < self.min_rank:
             return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
-        # Truncated right pseudo-inverse: regressors^+ = V_r S_r^-1 U_r^T.
-        correction = (errors @ vt[:rank].T / s[:rank]) @ u_svd[:, :rank].T  # (q, q + 1)
         if not np.all(np.isfinite(correction)):
             return skip("skipped: the correction is not finite", rank)
         d_a = correction[:, :q]
@@ -192,4 +196,45 @@ class WindowedAdaptation:
         return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a, d_b, rank, n)
 
 
-__all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS"]
+def _min_norm(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
+    """``errors @ pinv(regressors)``, truncated at ``rcond`` of the largest singular value."""
+    u_svd, s, vt = np.linalg.svd(regressors, full_matrices=False)
+    if s.size == 0 or not s[0] > 0.0:
+        return np.zeros((errors.shape[0], regressors.shape[0])), 0
+    rank = int(np.count_nonzero(s > rcond * s[0]))
+    # Truncated right pseudo-inverse: regressors^+ = V_r S_r^-1 U_r^T.
+    return (errors @ vt[:rank].T / s[:rank]) @ u_svd[:, :rank].T, rank
+
+
+def _state_first(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
+    """Least squares with the lifted state first: dB only from the input's part outside span(z).
+
+    Frisch-Waugh-Lovell: ``dB = E u_perp^T / |u_perp|^2`` with ``u_perp`` the input
+    row minus its projection on the (truncated) row space of the lifted states,
+    then ``dA = (E - dB u) Z^+``. On a well-excited window this is the joint
+    least-squares answer; where the input follows the state (saturated, constant,
+    or a feedback of it) B is not identifiable and is left as it is, instead of the
+    min-norm split that moves B by the input's magnitude.
+    """
+    q = errors.shape[0]
+    z = regressors[:q]
+    u = regressors[q]
+    u_z, s_z, vt_z = np.linalg.svd(z, full_matrices=False)
+    scale = max(float(s_z[0]) if s_z.size else 0.0, float(np.linalg.norm(u)))
+    if not scale > 0.0:
+        return np.zeros((q, q + 1)), 0
+    rank_z = int(np.count_nonzero(s_z > rcond * scale))
+    v_r = vt_z[:rank_z]  # (r, n): orthonormal basis of the kept row space of Z
+    u_perp = u - (u @ v_r.T) @ v_r
+    norm_perp = float(np.linalg.norm(u_perp))
+    correction = np.zeros((q, q + 1))
+    rank = rank_z
+    if norm_perp > rcond * scale:
+        correction[:, q] = errors @ u_perp / norm_perp**2
+        rank += 1
+    residual = errors - np.outer(correction[:, q], u)
+    correction[:, :q] = (residual @ v_r.T / s_z[:rank_z]) @ u_z[:, :rank_z].T
+    return correction, rank
+
+
+__all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS", "SPLITS"]
