@@ -37,8 +37,9 @@ def default_data():
 def test_regenerating_with_the_default_seed_reproduces_the_shipped_model(default_data, name):
     shipped = KoopmanModel.load(default_model_path(name), observables=name, dt_s=0.01)
     fresh = fit_model(default_data, name)
-    np.testing.assert_allclose(fresh.A, shipped.A, rtol=0, atol=REGEN_ATOL)
-    np.testing.assert_allclose(fresh.B, shipped.B, rtol=0, atol=REGEN_ATOL)
+    hint = "the sim changed since the model was shipped: regenerate with `python -m mjland.training`"
+    np.testing.assert_allclose(fresh.A, shipped.A, rtol=0, atol=REGEN_ATOL, err_msg=hint)
+    np.testing.assert_allclose(fresh.B, shipped.B, rtol=0, atol=REGEN_ATOL, err_msg=hint)
     assert fresh.meta["n_samples_kept"] == shipped.meta["n_samples_kept"]
     assert shipped.meta["spec"] == {**TrainingSpec().__dict__}
 
