@@ -18,6 +18,12 @@ Choices made here, and why:
 - The pseudo-inverse is truncated: singular values below ``rcond`` times the
   largest are dropped (DESIGN.md section 8: untruncated, a 10-sample window of
   nearly constant noisy data drives the model away). No matrix is inverted.
+- ``split="state_first"`` (default) corrects B only with the input's part outside
+  the span of the window's lifted states (Frisch-Waugh-Lovell; on an excited window
+  it equals the joint least squares). A saturated or constant input is collinear
+  with the constant observable, and the paper's min-norm split (``"min_norm"``)
+  then moves B by the input's magnitude: on the MuJoCo landing it flipped B's sign
+  under u = -5 and crashed 4 of 12 affine TTAC landings; state-first landed 12/12.
 - The constant observable (if any) keeps its row ``e_i`` of A and 0 of B.
 """
 
@@ -149,7 +155,7 @@ class WindowedAdaptation:
         return dz
 
     def update(self) -> AdaptResult:
-        """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated pinv); skip safely if unsound."""
+        """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated, per ``split``); skip if unsound."""
         q = self._q
         if q == 0:
             raise RuntimeError("WindowedAdaptation.update: call reset(A, B) first")
