@@ -63,7 +63,8 @@ def ground_effect_factor(z_m, geometry: RotorGeometry, k_b: float, max_factor: f
     """
     z = np.asarray(z_m, dtype=float)
     den = denominator(np.where(z > 0, z, 1.0), geometry, k_b)
-    zeta = 1.0 / np.maximum(den, 1.0 / max_factor)
+    floor = 1.0 / max_factor
+    zeta = np.where(den > floor, 1.0 / np.maximum(den, floor), max_factor)
     zeta = np.where(z > 0, zeta, max_factor)
     zeta = np.where(np.isinf(z), 1.0, zeta)
     zeta = np.maximum(zeta, 1.0)

@@ -99,7 +99,9 @@ class Scene:
         a0 = self._rotor_act[0]
         contiguous = self._rotor_act == list(range(a0, a0 + 4))
         self._rotor_ctrl = slice(a0, a0 + 4) if contiguous else self._rotor_act
-        self._badqacc = d.warning[self._warn_badqacc]  # a live view of the warning counter
+        # Live views of MuJoCo's bad-qpos/qvel/qacc warning counters (MuJoCo resets the
+        # state itself on these, so a finite state alone would hide the fault).
+        self._bad_warnings = [d.warning[i] for i in self._warn_bad]
         self._qpos = d.qpos
         f = self._free_qpos
         self._quat_view = d.qpos[f + 3 : f + 7]
@@ -116,7 +118,7 @@ class Scene:
             i = mujoco.mj_name2id(m, kind, name)
             if i < 0:
                 raise SceneModelError(
-                    f"scene.model_path: the model has no {kind.name[4:].lower()} named {name!r} "
+                    f"scene.model_path: the model has no {kind.name[6:].lower()} named {name!r} "
                     "(mjland needs models/scene.xml's quadrotor and deck)"
                 )
             return i
@@ -155,7 +157,8 @@ class Scene:
         self._foot_radius = float(m.geom_size[self._feet[0], 0])
         self._foot_pos_body = m.geom_pos[self._feet].copy()
         self._dt = float(m.opt.timestep)
-        self._warn_badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        w = mujoco.mjtWarning
+        self._warn_bad = [int(w.mjWARN_BADQPOS), int(w.mjWARN_BADQVEL), int(w.mjWARN_BADQACC)]
 
     def _rotor_geometry(self, m: mujoco.MjModel) -> RotorGeometry:
         xy = m.site_pos[self._rotor_sites][:, :2]
@@ -209,8 +212,18 @@ class Scene:
         self._touchdown_speed = None
         self._outcome = None
         self._max_track_err = 0.0
-        self._badqacc0 = int(d.warning[self._warn_badqacc].number)
-        mujoco.mj_forward(m, d)
+        self._fault_reason = None
+        self._bad0 = sum(w.number for w in self._bad_warnings)
+        self.forward()
+
+    def forward(self) -> None:
+        """Recompute derived quantities (and the rotor rays) after the state was edited by hand."""
+        self._check_open()
+        ge_callback.acquire()
+        try:
+            mujoco.mj_forward(self.model, self.data)
+        finally:
+            ge_callback.release()
 
     def close(self) -> None:
         """Release this Scene's slot in the global control callback (idempotent)."""
@@ -239,6 +252,11 @@ class Scene:
         """One control period: inner loop u -> thrusts, then n_substeps physics steps with ground effect."""
         if self._closed:
             self._check_open()
+        if not math.isfinite(u_mps2):
+            if self._outcome is None:
+                self._outcome = "fault"
+                self._fault_reason = f"non-finite command u = {u_mps2!r}"
+            return
         d = self.data
         thrusts = self.inner_loop.command(
             float(u_mps2), self._quat_view, self._gyro_view, ventral_flow
@@ -248,7 +266,11 @@ class Scene:
         t = d.time
         if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
             self._ref = (t, *self.profile.state(t))
-        mujoco.mj_step(self.model, d, self.n_substeps)
+        ge_callback.acquire()
+        try:
+            mujoco.mj_step(self.model, d, self.n_substeps)
+        finally:
+            ge_callback.release()
         t = d.time
         ref = (t, *self.profile.state(t))
         self._ref = ref
@@ -295,7 +317,12 @@ class Scene:
     def _check_end(self) -> str | None:
         q = self._qpos
         v = self._qvel
-        if not math.isfinite(q @ q + v @ v) or self._badqacc.number > self._badqacc0:
+        bad = self._bad_warnings
+        if (
+            not math.isfinite(q @ q + v @ v)
+            or bad[0].number + bad[1].number + bad[2].number > self._bad0
+        ):
+            self._fault_reason = "non-finite or unstable physics state (MuJoCo reset it)"
             return "fault"
         if self._touchdown_time_s is not None:
             return "touchdown"
@@ -471,6 +498,11 @@ class Scene:
     def outcome(self) -> str | None:
         """None while flying; "touchdown", "tipover" or "fault" once the run has ended."""
         return self._outcome
+
+    @property
+    def fault_reason(self) -> str | None:
+        """Why the run ended with "fault" (None otherwise)."""
+        return self._fault_reason
 
     @property
     def touchdown_speed_mps(self) -> float | None:

@@ -1,0 +1,179 @@
+"""The Scene: hover, ground effect in the physics, deck tracking, truth getters."""
+
+import numpy as np
+import pytest
+
+G = 9.81
+STILL = {"platform": {"profile": "still"}}
+GE_OFF = {"ground_effect": {"enabled": False}}
+
+
+def test_hover_out_of_ground_effect_holds_height_for_5_s(make_scene):
+    s = make_scene(**STILL)
+    s.reset(8.0, 0.0)
+    # zeta - 1 at 8 m is ~2.2e-4 (the formula's slow tail), giving 0.5 (zeta-1) g t^2 ~ 2.7 cm
+    # of drift in 5 s: 4 cm is that plus margin; the attitude must stay level to 1e-9 rad.
+    zeta_minus_1 = s.ground_effect_factor - 1.0
+    assert 0 < zeta_minus_1 < 3e-4
+    for _ in range(500):
+        s.step(0.0)
+    drift = s.height_m - 8.0
+    assert 0.0 < drift < 0.04
+    assert drift == pytest.approx(0.5 * zeta_minus_1 * G * 5.0**2, rel=0.1)
+    assert np.max(np.abs(s.attitude_rpy)) < 1e-9
+    assert s.outcome is None and not s.thrust_saturated
+
+
+def test_hover_with_ground_effect_off_holds_height_exactly(make_scene):
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(0.3, 0.0)
+    for _ in range(500):
+        s.step(0.0)
+    # thrust = weight exactly: only float rounding moves it
+    assert abs(s.height_m - 0.3) < 1e-6
+    assert np.all(s.ground_effect_factors == 1.0)
+
+
+@pytest.mark.parametrize("h0", [0.17, 0.27, 0.5])
+def test_close_above_deck_u0_accelerates_up_by_zeta_minus_1_g(make_scene, h0):
+    s = make_scene(**STILL)
+    s.reset(h0, 0.0)
+    zeta = s.ground_effect_factor
+    v0 = s.height_rate_mps
+    s.step(0.0)
+    accel = (s.height_rate_mps - v0) / 0.01
+    # zeta changes by < 0.1% while the vehicle rises < 0.5 mm in 10 ms; 1% covers it
+    assert accel == pytest.approx((zeta - 1.0) * G, rel=0.01)
+    assert accel > 0.1
+
+
+def test_close_above_deck_ground_effect_off_does_not_accelerate(make_scene):
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(0.17, 0.0)
+    v0 = s.height_rate_mps
+    s.step(0.0)
+    assert abs((s.height_rate_mps - v0) / 0.01) < 1e-9
+
+
+def test_rotor_height_follows_the_moving_deck_not_world_z(make_scene):
+    s = make_scene(platform={"profile": "sine", "amplitude_m": 0.5, "sine_omega_rad_s": 1.0},
+                   **GE_OFF)
+    s.reset(1.5, 0.0)
+    s.data.qvel[s._free_dof + 2] = 0.0  # reset gave hdot = 0, i.e. the deck's 0.5 m/s; stop it
+    s.forward()
+    heights, world_z, deck_z = [], [], []
+    for k in range(160):
+        s.step(0.0)
+        if k % 20 == 0:
+            s.forward()  # re-cast the rays at the current state
+            heights.append(s.rotor_heights_m)
+            world_z.append(s.data.site_xpos[s._rotor_sites, 2])
+            deck_z.append(s.deck_height_m)
+    heights, world_z, deck_z = np.array(heights), np.array(world_z), np.array(deck_z)
+    np.testing.assert_allclose(heights, world_z - deck_z[:, None], atol=1e-9)
+    assert np.ptp(deck_z) > 0.4  # the deck moved ...
+    assert np.ptp(world_z) < 1e-6  # ... the vehicle did not (ground effect off, u = 0)
+    assert np.ptp(heights[:, 0]) > 0.4
+
+
+def test_ground_effect_factor_follows_the_moving_deck(make_scene):
+    s = make_scene(platform={"profile": "sine", "amplitude_m": 0.5, "sine_omega_rad_s": 1.0})
+    s.reset(0.6, 0.0)
+    s.data.qvel[s._free_dof + 2] = 0.0  # hold world z (reset matched the deck's velocity)
+    s.forward()
+    z = s.ground_effect_factors
+    from mjland.sim.ground_effect import ground_effect_factor
+
+    np.testing.assert_allclose(
+        z, ground_effect_factor(s.rotor_heights_m, s.geometry, 2.0, 1.8), rtol=1e-12
+    )
+    zetas = []
+    for _ in range(150):  # deck rises by ~0.5 m toward the vehicle
+        s.step(0.0)
+        zetas.append(s.ground_effect_factor)
+    assert max(zetas) > zetas[0] + 0.03  # 1.031 -> 1.069 as the gap closes from 0.63 m to 0.4 m
+
+
+def test_deck_tracks_sum_of_sines_within_1_cm(make_scene):
+    s = make_scene(**GE_OFF)
+    s.reset(6.0, 0.0)
+    errs = []
+    for _ in range(2000):  # 20 s
+        s.step(0.0)
+        errs.append(s.deck_height_m - s.profile.position(s.time_s))
+    errs = np.abs(errs)
+    assert errs.max() < 0.01
+    assert s.max_heave_tracking_error_m == pytest.approx(errs.max(), rel=1e-9)
+    assert abs(s.heave_tracking_error_m) == pytest.approx(errs[-1], rel=1e-9)
+
+
+def test_h_hdot_x_agree_with_finite_differences_of_body_positions(make_scene):
+    s = make_scene()
+    s.reset(2.0, -0.4)
+    half_thick = float(s.model.geom_size[s._deck_geom, 2])
+    h_fd, h, hdot, x = [], [], [], []
+    for k in range(300):
+        s.step(-0.2 + 0.5 * np.sin(0.05 * k))
+        rel = s.vehicle_position[2] - (s.deck_position[2] + half_thick)
+        h_fd.append(rel)
+        h.append(s.height_m)
+        hdot.append(s.height_rate_mps)
+        x.append(s.true_flow)
+    h_fd, h, hdot, x = map(np.array, (h_fd, h, hdot, x))
+    np.testing.assert_allclose(h, h_fd, atol=1e-12)
+    central = (h_fd[2:] - h_fd[:-2]) / 0.02
+    # semi-implicit Euler positions lag velocities by one substep: v dt_sub jerk terms ~ 1e-4;
+    # 2e-3 m/s is 0.5% of the 0.4 m/s descent
+    np.testing.assert_allclose(hdot[1:-1], central, atol=2e-3)
+    np.testing.assert_allclose(x, hdot / h, rtol=1e-12)
+    assert np.all(x < 0)
+
+
+def test_camera_looks_along_body_minus_z_with_image_x_along_body_x(make_scene):
+    s = make_scene()
+    s.reset(2.0, 0.0)
+    cam = s.data.cam_xmat[s._cam].reshape(3, 3)
+    np.testing.assert_allclose(cam[:, 2], [0, 0, 1], atol=1e-12)  # camera looks along its -z
+    np.testing.assert_allclose(cam[:, 0], [1, 0, 0], atol=1e-12)  # image +u = body (world) x
+    assert s.camera_name == "down"
+    assert s.camera_fovy_deg == 60.0
+    assert s.model.vis.map.znear * s.model.stat.extent == pytest.approx(0.01, rel=1e-3)
+    np.testing.assert_allclose(s.camera_position, s.vehicle_position)
+    assert s.camera_above_feet_m == pytest.approx(0.10)
+    assert s.gear_clearance_m == pytest.approx(2.0 - 0.10, abs=1e-12)
+
+
+def test_sensors_and_getters_at_hover(make_scene):
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(3.0, 0.0)
+    s.step(0.0)
+    np.testing.assert_allclose(s.accelerometer, [0, 0, G], atol=1e-6)
+    np.testing.assert_allclose(s.body_rates, 0.0, atol=1e-12)
+    assert s.vehicle_params.mass_kg == pytest.approx(1.3)
+    np.testing.assert_allclose(s.thrusts_n, 1.3 * G / 4, rtol=1e-9)
+    assert s.deck_velocity_mps == 0.0 and abs(s.deck_acceleration_mps2) < 1e-9
+    assert s.vehicle_quat.shape == (4,) and s.deck_position.shape == (3,)
+    assert s.foot_deck_contacts == 0
+
+
+def test_thrust_saturation_is_reported(make_scene):
+    s = make_scene(**STILL)
+    s.reset(3.0, 0.0)
+    s.step(0.0)
+    assert not s.thrust_saturated
+    s.step(40.0)  # 1.3 (9.81 + 40) = 64.8 N > 4 x 13 N
+    assert s.thrust_saturated
+    np.testing.assert_allclose(s.thrust_commands_n, 13.0)
+
+
+def test_ventral_flow_convention_and_lateral_hold(make_scene):
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(3.0, 0.0)
+    s.data.qvel[s._free_dof : s._free_dof + 2] = (0.6, 0.3)
+    s.forward()
+    fu, fv = s.true_ventral_flow
+    assert fu == pytest.approx(0.6 / 3.0) and fv == pytest.approx(-0.3 / 3.0)  # v = body -y
+    for _ in range(600):  # 6 s of vision-style hold: only the flow, no height
+        s.step(0.0, s.true_ventral_flow)
+    assert np.hypot(*s.vehicle_velocity_mps[:2]) < 0.03
+    assert abs(s.height_m - 3.0) < 0.1 and s.outcome is None
