@@ -1,26 +1,38 @@
 """Koopman MPC of paper eq. (MPC controller) as one sparse OSQP problem, built once.
 
-Decision vector ``w = [z_0, ..., z_b, u_0, ..., u_{b-1}]`` (lifted states then
-inputs). Constraint rows, in order:
+The paper's problem: minimise ``sum_{k<b} P (C z_k - x_ref)^2 + R u_k^2 + P_b (C z_b - x_ref)^2``
+subject to ``z_{k+1} = A z_k + B u_k``, ``z_0 = phi(x_0)``, ``x_min <= C z_k <= x_max``,
+``u_min <= u_k <= u_max``. Two exact eliminations shrink OSQP's KKT system (its
+per-iteration cost) by about a quarter without changing the argmin:
 
-1. ``z_0 = phi(x_0)`` (q rows; the only rows whose bounds change each step),
-2. dynamics ``z_{k+1} - A z_k - B u_k = 0`` for k = 0..b-1 (b*q rows),
-3. output bounds ``x_min <= C z_k <= x_max`` for k = 1..b (b rows; z_0 is measured),
-4. input bounds ``u_min <= u_k <= u_max`` for k = 0..b-1 (b rows).
+- ``z_0`` is known (the measurement), so it is not a variable: it enters the
+  first dynamics row's bounds, ``z_1 - B u_0 = A z_0``; its cost term is constant.
+- A constant observable (``constant_index``, the ``1`` of the affine dictionary)
+  has the row ``e_i`` in A and 0 in B (EDMD and the adaptation law keep it so),
+  so it stays 1 and need not be a variable: its column of A, ``a_c``, is an
+  affine drift that moves to the dynamics rows' bounds.
 
-OSQP minimises ``1/2 w'Hw + f'w``: with ``H = blkdiag(C'PC, ..., C'P_bC, R I)`` and
-``f = -x_ref P C'`` this is half the paper's cost minus a constant, so the
-argmin is the paper's. The reference is constant (``run.x_ref``), so per step
-only ``l, u`` of block 1 change. An adaptation rewrites the values of the
-``-A, -B`` entries of block 2 with ``update(Ax=...)``: every entry of A and B is
-stored structurally, zero or not, so the sparsity pattern never changes.
-Warm start: the previous solution shifted by the steps elapsed since it.
+Decision vector ``w = [zf_1, ..., zf_b, u_0, ..., u_{b-1}]`` with ``zf`` the lifted
+state without the constant. Constraint rows, in order:
+
+1. dynamics ``zf_{k+1} - A_ff zf_k - B_f u_k = a_c`` for k = 0..b-1 (the k = 0 row
+   reads ``zf_1 - B_f u_0 = A_ff zf_0 + a_c``: the only bounds that change per step),
+2. output bounds ``x_min <= C z_k <= x_max`` for k = 1..b (z_0 is measured),
+3. input bounds ``u_min <= u_k <= u_max``.
+
+OSQP minimises ``1/2 w'Hw + f'w``, here half the paper's cost minus a constant
+(same argmin). The reference is constant (``run.x_ref``), so H and f never change.
+An adaptation writes new values of the ``-A_ff, -B_f`` entries with
+``update(Ax=...)`` (every entry is stored structurally, zero or not, so the
+sparsity never changes; never a new setup) and new ``a_c`` into the bounds.
+Warm start: the previous primal and dual solution shifted by the steps since it.
 
 Pure numerics: imports neither mujoco nor rerun.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,13 +49,21 @@ class MPCSolution:
     ok: bool
     status: str
     u: np.ndarray  # (b,) optimal input sequence U*(.|k), m/s^2; NaN when not ok
-    x_predicted: np.ndarray  # (b+1,) predicted outputs C z_k, 1/s; NaN when not ok
+    x0: float  # C z_0, the measured output the solve started from
+    z_free: np.ndarray  # (b, q_f) predicted lifted states z_1..z_b without the constant
+    c_free: np.ndarray  # (q_f,) C restricted to those states
+    c_const: float  # C's entry of the constant observable (0 if none)
     iterations: int
 
     @property
     def first_input(self) -> float:
         """``U*(0|k)``, the input applied at the solve instant."""
         return float(self.u[0])
+
+    @property
+    def x_predicted(self) -> np.ndarray:
+        """Predicted outputs ``C z_k``, k = 0..b (1/s)."""
+        return np.concatenate(([self.x0], self.z_free @ self.c_free + self.c_const))
 
 
 @dataclass(frozen=True)
@@ -90,32 +110,47 @@ class KoopmanMPC:
         x_min: float,
         x_max: float,
         x_ref: float,
+        constant_index: int | None = None,
         settings: OSQPSettings | None = None,
     ):
         A, B, C = _check_model(A, B, C)
-        if not isinstance(horizon, int) or horizon < 1:
+        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
             raise ValueError(f"mpc.horizon: must be an integer >= 1, got {horizon!r}")
         if not (u_min < u_max and x_min < x_max):
             raise ValueError("mpc bounds: need u_min < u_max and x_min < x_max")
-        self.q_dim = A.shape[0]
+        if min(p_weight, p_terminal) < 0 or not r_weight > 0:
+            raise ValueError("mpc weights: need p_weight, p_terminal >= 0 and r_weight > 0")
+        q = A.shape[0]
+        if constant_index is not None and not 0 <= constant_index < q:
+            raise ValueError(f"KoopmanMPC: constant_index {constant_index} outside 0..{q - 1}")
+        self.q_dim = q
         self.horizon = horizon
         self.C = C
+        self.constant_index = constant_index
         self.settings = settings or OSQPSettings()
         self._weights = (float(p_weight), float(p_terminal), float(r_weight))
         self._bounds = (float(u_min), float(u_max), float(x_min), float(x_max))
         self.x_ref = float(x_ref)
+        self._free = np.array([i for i in range(q) if i != constant_index], dtype=int)
+        self.q_free = self._free.shape[0]
+        self._c_free = C[0, self._free].copy()
+        self._c_const = 0.0 if constant_index is None else float(C[0, constant_index])
+        self._check_constant_row(A, B)
 
-        q, b = self.q_dim, horizon
-        self.n_var = (b + 1) * q + b
-        self.n_con = q + b * q + 2 * b
-        hessian = self._hessian()
-        a_mat, self._a_data_base, self._a_param_pos, self._a_param_tag = self._constraints()
-        self._a_data = self._a_data_base.copy()
+        qf, b = self.q_free, horizon
+        self.n_var = b * qf + b
+        self.n_con = b * qf + 2 * b
+        a_mat, self._a_param_pos, self._a_param_tag = self._constraints()
+        self._a_data = a_mat.data.copy()
+        self._l, self._u = self._bound_vectors()
+        self.A = A.copy()
+        self.B = B.copy()
+        self._build_value_sources()
         self._write_model_values(A, B)
         a_mat.data[:] = self._a_data
-        self._l, self._u = self._bound_vectors()
+        self._set_first_row_bounds(np.zeros(self.q_free))
         self._osqp = _Solver(
-            hessian,
+            self._hessian(),
             self._gradient(),
             a_mat,
             self._l,
@@ -124,8 +159,7 @@ class KoopmanMPC:
             use_public_api=self.settings.use_public_api,
         )
         self._shift_index = self._build_shift_index()
-        self.A = A.copy()
-        self.B = B.copy()
+        self._model_dirty = False
         self._last_w: np.ndarray | None = None
         self._last_y: np.ndarray | None = None
 
@@ -137,6 +171,7 @@ class KoopmanMPC:
         B: np.ndarray,  # noqa: N803
         C: np.ndarray,  # noqa: N803
         x_ref: float,
+        constant_index: int | None = None,
     ) -> KoopmanMPC:
         """Build from ``mjland.config.MPCConfig`` (weights, bounds, OSQP tolerances)."""
         return cls(
@@ -152,6 +187,7 @@ class KoopmanMPC:
             x_min=mpc.x_min,
             x_max=mpc.x_max,
             x_ref=x_ref,
+            constant_index=constant_index,
             settings=OSQPSettings(
                 eps_abs=mpc.osqp_eps_abs,
                 eps_rel=mpc.osqp_eps_rel,
@@ -164,31 +200,32 @@ class KoopmanMPC:
     # -- problem data ---------------------------------------------------------------
 
     def _zi(self, k: int) -> int:
-        """Index of z_k's first entry in the decision vector."""
-        return k * self.q_dim
+        """Index of zf_k's first entry in the decision vector, k = 1..b."""
+        return (k - 1) * self.q_free
 
     def _ui(self, k: int) -> int:
-        """Index of u_k in the decision vector."""
-        return (self.horizon + 1) * self.q_dim + k
+        """Index of u_k in the decision vector, k = 0..b-1."""
+        return self.horizon * self.q_free + k
 
     def _hessian(self) -> sp.csc_matrix:
         p_w, p_b, r_w = self._weights
-        ctc = np.triu(self.C.T @ self.C)
-        blocks = [p_w * ctc] * self.horizon + [p_b * ctc, r_w * np.eye(self.horizon)]
+        ctc = np.triu(np.outer(self._c_free, self._c_free))
+        blocks = [p_w * ctc] * (self.horizon - 1) + [p_b * ctc, r_w * np.eye(self.horizon)]
         return sp.csc_matrix(sp.block_diag(blocks, format="csc"))
 
     def _gradient(self) -> np.ndarray:
+        """``-P (x_ref - c_const) C_f'`` per stage: the linear part of half the paper's cost."""
         p_w, p_b, _ = self._weights
         f = np.zeros(self.n_var)
-        c = self.C[0]
-        for k in range(self.horizon + 1):
+        target = self.x_ref - self._c_const
+        for k in range(1, self.horizon + 1):
             weight = p_b if k == self.horizon else p_w
-            f[self._zi(k) : self._zi(k) + self.q_dim] = -self.x_ref * weight * c
+            f[self._zi(k) : self._zi(k) + self.q_free] = -target * weight * self._c_free
         return f
 
     def _constraints(self):
-        """Constraint matrix with every A, B entry stored; positions of those entries."""
-        q, b = self.q_dim, self.horizon
+        """Constraint matrix with every A_ff, B_f entry stored; where those entries sit."""
+        qf, b = self.q_free, self.horizon
         rows, cols, vals, tags = [], [], [], []
 
         def add(r, c, v, tag=-1):
@@ -197,58 +234,115 @@ class KoopmanMPC:
             vals.append(v)
             tags.append(tag)
 
-        for j in range(q):
-            add(j, self._zi(0) + j, 1.0)
-        for k in range(b):
-            base = q + k * q
-            for i in range(q):
+        for k in range(b):  # row block k: zf_{k+1} - A_ff zf_k - B_f u_k = a_c
+            base = k * qf
+            for i in range(qf):
                 add(base + i, self._zi(k + 1) + i, 1.0)
-                for j in range(q):
-                    add(base + i, self._zi(k) + j, 0.0, i * q + j)
-                add(base + i, self._ui(k), 0.0, q * q + i)
-        c_nonzero = np.flatnonzero(self.C[0])
+                if k > 0:
+                    for j in range(qf):
+                        add(base + i, self._zi(k) + j, 0.0, i * qf + j)
+                add(base + i, self._ui(k), 0.0, qf * qf + i)
+        c_nonzero = np.flatnonzero(self._c_free)
         for k in range(1, b + 1):
-            r = q + b * q + (k - 1)
             for j in c_nonzero:
-                add(r, self._zi(k) + j, float(self.C[0, j]))
+                add(b * qf + (k - 1), self._zi(k) + j, float(self._c_free[j]))
         for k in range(b):
-            add(q + b * q + b + k, self._ui(k), 1.0)
+            add(b * qf + b + k, self._ui(k), 1.0)
 
         rows, cols = np.asarray(rows), np.asarray(cols)
         vals, tags = np.asarray(vals, dtype=float), np.asarray(tags)
         order = np.lexsort((rows, cols))
         rows, cols, vals, tags = rows[order], cols[order], vals[order], tags[order]
         indptr = np.concatenate(([0], np.cumsum(np.bincount(cols, minlength=self.n_var))))
-        mat = sp.csc_matrix((vals.copy(), rows, indptr), shape=(self.n_con, self.n_var))
+        mat = sp.csc_matrix((vals, rows, indptr), shape=(self.n_con, self.n_var))
         if mat.nnz != len(vals):
             raise AssertionError("constraint matrix lost structural entries")
         param_pos = np.flatnonzero(tags >= 0)
-        return mat, vals, param_pos, tags[param_pos]
+        return mat, param_pos, tags[param_pos]
 
     def _bound_vectors(self):
-        q, b = self.q_dim, self.horizon
+        qf, b = self.q_free, self.horizon
         u_min, u_max, x_min, x_max = self._bounds
         lo = np.zeros(self.n_con)
         hi = np.zeros(self.n_con)
-        out = slice(q + b * q, q + b * q + b)
-        inp = slice(q + b * q + b, self.n_con)
-        lo[out], hi[out] = x_min, x_max
+        out = slice(b * qf, b * qf + b)
+        inp = slice(b * qf + b, self.n_con)
+        lo[out], hi[out] = x_min - self._c_const, x_max - self._c_const
         lo[inp], hi[inp] = u_min, u_max
         return lo, hi
 
+    def _check_constant_row(self, A, B):  # noqa: N803
+        ci = self.constant_index
+        if ci is None:
+            return
+        row_ok = A[ci, ci] == 1.0 and float(np.abs(A[ci]).sum()) == 1.0 and B[ci, 0] == 0.0
+        if not row_ok:
+            raise ValueError(
+                f"KoopmanMPC: observable {ci} is constant, so row {ci} of A must be e_{ci} and "
+                f"of B zero (fit_edmd and WindowedAdaptation keep it so); got A[{ci}] = "
+                f"{A[ci].tolist()}, B[{ci}] = {B[ci].tolist()}"
+            )
+
     def _write_model_values(self, A, B):  # noqa: N803
-        theta = np.concatenate((A.ravel(), B.ravel()))
-        self._a_data[self._a_param_pos] = -theta[self._a_param_tag]
+        """``-A_ff, -B_f`` into the matrix values; ``a_c`` into the dynamics rows' bounds."""
+        ab = np.concatenate((A.ravel(), B.ravel()))
+        self._a_data[self._a_param_pos] = -ab[self._a_param_src]
+        self._a_ff = ab[self._a_ff_src].reshape(self.q_free, self.q_free)
+        if self.constant_index is not None:
+            self._a_c = ab[self._a_c_src]
+            dyn = slice(0, self.horizon * self.q_free)
+            self._l[dyn] = ab[self._a_c_tile_src]
+            self._u[dyn] = self._l[dyn]
+
+    def _build_value_sources(self) -> None:
+        """Flat indices into ``concat(A.ravel(), B.ravel())`` of every value the problem holds."""
+        q, qf, free = self.q_dim, self.q_free, self._free
+        ff = (free[:, None] * q + free[None, :]).ravel()  # A_ff, row-major
+        bf = q * q + free  # B_f
+        self._a_param_src = np.concatenate((ff, bf))[self._a_param_tag]
+        self._a_ff_src = ff
+        self._a_c = np.zeros(qf)
+        if self.constant_index is not None:
+            self._a_c_src = free * q + self.constant_index
+            self._a_c_tile_src = np.tile(self._a_c_src, self.horizon)
+
+    def _set_first_row_bounds(self, a_z0: np.ndarray) -> None:
+        """Rows of block k = 0: ``zf_1 - B_f u_0 = A_ff zf_0 + a_c``."""
+        first = slice(0, self.q_free)
+        np.add(a_z0, self._a_c, out=self._l[first])
+        self._u[first] = self._l[first]
 
     # -- public operations ----------------------------------------------------------
 
+    @property
+    def u_bounds(self) -> tuple[float, float]:
+        """``(u_min, u_max)`` in m/s^2."""
+        return self._bounds[0], self._bounds[1]
+
+    @property
+    def x_bounds(self) -> tuple[float, float]:
+        """``(x_min, x_max)`` on the output ``C z_k``, 1/s."""
+        return self._bounds[2], self._bounds[3]
+
     def update_model(self, A: np.ndarray, B: np.ndarray) -> None:  # noqa: N803
-        """New values for A, B (an adaptation): ``update(Ax=...)``, same sparsity, no setup."""
-        A, B, _ = _check_model(A, B, self.C, q=self.q_dim)
+        """New values for A, B (an adaptation): ``update(Ax=...)``, same sparsity, no setup.
+
+        The values reach OSQP (one refactorisation) at the next ``solve``: several
+        adaptations between two solves cost one refactorisation, and a solve always
+        sees the latest model.
+        """
+        q = self.q_dim
+        A = np.asarray(A, dtype=float)
+        B = np.asarray(B, dtype=float).reshape(q, -1) if np.size(B) == q else np.asarray(B)
+        if A.shape != (q, q) or B.shape != (q, 1):
+            raise ValueError(f"KoopmanMPC.update_model: A must be ({q}, {q}) and B ({q}, 1)")
+        if not math.isfinite(float(A.sum()) + float(B.sum())):
+            raise ValueError("KoopmanMPC.update_model: A and B must be finite")
+        self._check_constant_row(A, B)
         self._write_model_values(A, B)
-        self._osqp.update_matrix_values(self._a_data)
-        self.A = A.copy()
-        self.B = B.copy()
+        self._model_dirty = True
+        self.A[...] = A
+        self.B[...] = B
 
     def solve(self, z0: np.ndarray, shift: int = 1) -> MPCSolution:
         """Solve from lifted state z0; warm start = last good solution shifted by ``shift`` steps.
@@ -256,65 +350,53 @@ class KoopmanMPC:
         Never raises on solver trouble: any non-'solved' status, a non-finite z0 or a
         non-finite solution gives ``ok=False`` with the status in words.
         """
-        q, b = self.q_dim, self.horizon
-        z0 = np.asarray(z0, dtype=float)
-        if z0.shape != (q,) or not np.all(np.isfinite(z0)):
-            return self._failed("non-finite or mis-shaped initial state", 0)
-        self._l[:q] = z0
-        self._u[:q] = z0
+        qf, b = self.q_free, self.horizon
+        if np.shape(z0) != (self.q_dim,) or not math.isfinite(float(np.sum(z0))):
+            return self._failed("non-finite or mis-shaped initial state", 0, math.nan)
+        zf0 = z0[self._free]
+        x0 = float(self._c_free @ zf0) + self._c_const
+        self._set_first_row_bounds(self._a_ff @ zf0)
         try:
+            if self._model_dirty:
+                self._osqp.update_matrix_values(self._a_data)
+                self._model_dirty = False
             self._osqp.update_bounds(self._l, self._u)
             if self._last_w is not None:
-                w0, y0 = self._shifted_warm_start(z0, shift)
-                self._osqp.warm_start(w0, y0)
+                s = int(min(max(shift, 0), b))
+                perm_w, perm_y = self._shift_index[s]
+                self._osqp.warm_start(self._last_w[perm_w], self._last_y[perm_y])
             status_val, status, iterations, w, y = self._osqp.solve()
         except Exception as exc:  # noqa: BLE001 - a solver fault must never end the run
             self._last_w = self._last_y = None
-            return self._failed(f"solver error: {exc!r}", 0)
-        if status_val != _SOLVED or w is None or not np.all(np.isfinite(w)):
+            return self._failed(f"solver error: {exc!r}", 0, x0)
+        if status_val != _SOLVED or w is None or not math.isfinite(float(w.sum())):
             self._last_w = self._last_y = None
-            return self._failed(status, iterations)
+            return self._failed(status, iterations, x0)
         self._last_w, self._last_y = w, y
-        u_seq = w[self._ui(0) : self._ui(0) + b]
-        x_seq = w[: (b + 1) * q].reshape(b + 1, q) @ self.C[0]
-        return MPCSolution(True, status, u_seq, x_seq, iterations)
+        n_z = b * qf
+        return MPCSolution(
+            True, status, w[n_z:], x0, w[:n_z].reshape(b, qf), self._c_free, self._c_const, iterations
+        )
 
-    def _failed(self, status: str, iterations: int) -> MPCSolution:
-        nan_u = np.full(self.horizon, np.nan)
-        return MPCSolution(False, status, nan_u, np.full(self.horizon + 1, np.nan), iterations)
-
-    def _shifted_warm_start(self, z0: np.ndarray, shift: int):
-        """Previous primal/dual solution advanced by ``shift`` steps, tail padded with its last entry."""
-        s = int(min(max(shift, 0), self.horizon))
-        perm_w, perm_y = self._shift_index[s]
-        w0 = self._last_w[perm_w]
-        w0[: self.q_dim] = z0
-        return w0, self._last_y[perm_y]
+    def _failed(self, status: str, iterations: int, x0: float) -> MPCSolution:
+        b, qf = self.horizon, self.q_free
+        nan_u, nan_z = np.full(b, np.nan), np.full((b, qf), np.nan)
+        return MPCSolution(False, status, nan_u, x0, nan_z, self._c_free, self._c_const, iterations)
 
     def _build_shift_index(self):
-        """Index arrays per shift s: entry k of each horizon block takes entry min(k+s, last)."""
-        q, b = self.q_dim, self.horizon
+        """Per shift s: stage k of every horizon block takes stage min(k + s, last)."""
+        qf, b = self.q_free, self.horizon
         out = []
         for s in range(b + 1):
-            zk = np.minimum(np.arange(b + 1) + s, b)
-            uk = np.minimum(np.arange(b) + s, b - 1)
-            perm_w = np.concatenate(
-                ((zk[:, None] * q + np.arange(q)).ravel(), self._ui(0) + uk)
-            )
-            yk = np.minimum(np.arange(b) + s, b - 1)
-            perm_y = np.concatenate(
-                (
-                    np.arange(q),
-                    (q + yk[:, None] * q + np.arange(q)).ravel(),
-                    q + b * q + yk,
-                    q + b * q + b + yk,
-                )
-            )
+            stage = np.minimum(np.arange(b) + s, b - 1)
+            z_part = (stage[:, None] * qf + np.arange(qf)).ravel()
+            perm_w = np.concatenate((z_part, self._ui(0) + stage))
+            perm_y = np.concatenate((z_part, b * qf + stage, b * qf + b + stage))
             out.append((perm_w, perm_y))
         return out
 
     def reset_warm_start(self) -> None:
-        """Forget the stored solution (next solve starts from OSQP's last iterate)."""
+        """Forget the stored solution (the next solve starts from OSQP's last iterate)."""
         self._last_w = self._last_y = None
 
 

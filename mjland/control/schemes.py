@@ -1,0 +1,362 @@
+"""The three controllers of paper Table I: ETAC, TTAC and ETC, behind one ``step(x) -> u``.
+
+- ETAC: event-triggered adaptation (paper eq. Adaptation CLF) and control (eq. Event Trigger eq).
+- TTAC: adapts and re-solves the MPC at every step.
+- ETC: event-triggered control on the offline model, never adapts.
+
+Order of one step at time k with measurement x_k (paper Fig. 2):
+
+1. lift ``z_k = phi(x_k)``;
+2. prediction error of the current model on the previous step:
+   ``e_k = x_k - C (Ahat z_{k-1} + Bhat u_{k-1})`` (the window is fed every step);
+3. adaptation trigger on ``e_k`` (ETAC; always for TTAC; never for ETC) -> maybe
+   adapt, and if the update was applied write its values into the MPC in place;
+4. control trigger with the (possibly updated) model and the next stored input
+   (ETAC, ETC; TTAC always re-solves) -> maybe re-solve;
+5. output ``u_k``: ``U*(0|k)`` after a good solve, else the next stored input.
+
+A solver fault (non-'solved' status, non-finite data) falls back to the rest of
+the stored sequence, else to hover (u = 0), and is counted. An invalid
+measurement (NaN) skips the model update, leaves the window untouched and goes
+through the same fallback. Time per step is ``perf_counter_ns`` around the
+controller step only.
+
+Pure numerics: imports neither mujoco nor rerun.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mjland.control.mpc import KoopmanMPC
+from mjland.control.triggers import ControlTrigger
+from mjland.koopman.adapt import WindowedAdaptation
+from mjland.koopman.adaptation_trigger import AdaptationTrigger
+from mjland.koopman.edmd import KoopmanModel
+
+SCHEMES = ("etac", "ttac", "etc")
+HOVER_U_MPS2 = 0.0
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """What one controller step did and saw (for the recorder and the metrics)."""
+
+    adapted: bool  # an adaptation update was applied at this step
+    solved: bool  # the MPC was solved successfully at this step
+    fault: bool  # the MPC was asked to solve and failed (fallback input used)
+    x_predicted: float  # xhat_k = C (Ahat z_{k-1} + Bhat u_{k-1}), before this step's update; NaN at k=0
+    prediction_error: float  # e_k = x_k - xhat_k (1/s); NaN at k=0 or for an invalid measurement
+    tracking_error: float  # x_k - x_ref (1/s)
+    eps: float  # eps_k of the control trigger for the next stored input; NaN if not evaluated
+
+
+@dataclass
+class SchemeStats:
+    """Counters of one run: events, faults, and controller time per iteration."""
+
+    adaptation_events: int = 0  # adaptation trigger fired (update attempted)
+    adaptations_applied: int = 0  # of those, updates applied (not skipped by the law)
+    control_events: int = 0  # ev = 1: MPC solve attempted
+    solver_faults: int = 0
+    hover_fallbacks: int = 0  # faults with no stored input left: u = 0
+    iterations: int = 0
+    osqp_iterations_total: int = 0
+    compute_time_s_total: float = 0.0
+    step_time_ns: list[int] = field(default_factory=list)
+    adaptation_steps: list[int] = field(default_factory=list)
+    control_steps: list[int] = field(default_factory=list)
+    fault_statuses: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def step_times_s(self) -> np.ndarray:
+        """Controller time of each iteration (s)."""
+        return np.asarray(self.step_time_ns, dtype=float) * 1e-9
+
+    @property
+    def events_avoided(self) -> int:
+        """Adaptation plus control events not executed relative to TTAC (paper Table I)."""
+        return 2 * self.iterations - self.adaptation_events - self.control_events
+
+
+class Scheme:
+    """One outer-loop controller: flow measurement in, vertical acceleration command (m/s^2) out."""
+
+    def __init__(
+        self,
+        name: str,
+        model: KoopmanModel,
+        mpc: KoopmanMPC,
+        control_trigger: ControlTrigger,
+        adaptation: WindowedAdaptation | None,
+        adaptation_trigger: AdaptationTrigger | None,
+        *,
+        x_ref: float,
+        dt_s: float,
+        sigma: float,
+        beta: float,
+    ):
+        if name not in SCHEMES:
+            raise ValueError(f"run.scheme: got {name!r}; allowed: {', '.join(SCHEMES)}")
+        if name != "etc" and adaptation is None:
+            raise ValueError(f"{name}: needs a WindowedAdaptation")
+        if name == "etac" and adaptation_trigger is None:
+            raise ValueError("etac: needs an AdaptationTrigger")
+        self.name = name
+        self.model = model
+        self.observables = model.make_observables()
+        self.mpc = mpc
+        self.control_trigger = control_trigger
+        self.adaptation = adaptation if name != "etc" else None
+        self.adaptation_trigger = adaptation_trigger
+        self.x_ref = float(x_ref)
+        self.dt_s = float(dt_s)
+        self.sigma = float(sigma)
+        self.beta = float(beta)
+        self._adapt_every_step = name == "ttac"
+        self._solve_every_step = name == "ttac"
+        self._c = np.asarray(model.C[0], dtype=float)
+        self.z_ref = self.observables.lift(self.x_ref)
+        q = self.observables.dim
+        self._z = np.empty(q)
+        self._z_prev = np.empty(q)
+        self._dz = np.empty(q)
+        self.reset()
+
+    # -- Controller protocol ----------------------------------------------------------
+
+    def reset(self) -> None:
+        """Back to the offline model, no stored sequence, zeroed counters."""
+        self._A = np.array(self.model.A)
+        self._B = np.array(self.model.B)
+        self.mpc.update_model(self._A, self._B)
+        self.mpc.reset_warm_start()
+        self.control_trigger.set_model(self._A, self._B)
+        self.control_trigger.set_reference(self.z_ref)
+        self.control_trigger.reset()
+        if self.adaptation is not None:
+            self.adaptation.reset(self._A, self._B)
+        if self.adaptation_trigger is not None:
+            self.adaptation_trigger.reset()
+        self._k = 0
+        self._prev_valid = False
+        self._u_prev = HOVER_U_MPS2
+        self._steps_since_solve = 0
+        self._have_solution = False
+        self.stats = SchemeStats()
+        self.last: StepInfo | None = None
+        self._pred_err: list[float] = []
+        self._x_hist: list[float] = []
+
+    def step(self, x_measured: float) -> float:
+        """One control step (order in the module docstring); returns u_k (m/s^2, relative to hover)."""
+        t0 = time.perf_counter_ns()
+        x = float(x_measured)
+        valid = math.isfinite(x)
+        z = self.observables.lift_into(x, self._z)
+
+        # 2. prediction error of the current model on (z_{k-1}, u_{k-1}).
+        x_pred = math.nan
+        e = math.nan
+        observed = valid and self._prev_valid
+        if observed:
+            if self.adaptation is not None:
+                dz = self.adaptation.observe(self._z_prev, self._u_prev, z, out=self._dz)
+            else:
+                dz = self._dz
+                np.matmul(self._A, self._z_prev, out=dz)
+                dz += self._B[:, 0] * self._u_prev
+                np.subtract(z, dz, out=dz)
+            e = float(self._c @ dz)
+            x_pred = x - e
+
+        # 3. adaptation.
+        adapted = False
+        if observed and self.adaptation is not None:
+            fire = self._adapt_every_step or self.adaptation_trigger.check(e)
+            if fire:
+                self.stats.adaptation_events += 1
+                self.stats.adaptation_steps.append(self._k)
+                result = self.adaptation.update()
+                if result.applied:
+                    adapted = True
+                    self.stats.adaptations_applied += 1
+                    self._A[...] = self.adaptation.A
+                    self._B[...] = self.adaptation.B
+                    self.mpc.update_model(self._A, self._B)
+                    self.control_trigger.set_model(self._A, self._B)
+
+        # 4. control trigger -> maybe re-solve; 5. output.
+        trigger = self.control_trigger
+        if self._solve_every_step:
+            ev = True
+            eps = math.nan
+        else:
+            ev = trigger.check(z) or not valid
+            eps = trigger.last_eps
+        solved = fault = False
+        if ev:
+            self.stats.control_events += 1
+            self.stats.control_steps.append(self._k)
+            shift = self._steps_since_solve if self._have_solution else 0
+            sol = self.mpc.solve(z, shift=shift)
+            self.stats.osqp_iterations_total += sol.iterations
+            if sol.ok:
+                solved = True
+                trigger.store(sol.u)
+                self._steps_since_solve = 0
+                self._have_solution = True
+            else:
+                fault = True
+                self.stats.solver_faults += 1
+                self.stats.fault_statuses[sol.status] = self.stats.fault_statuses.get(sol.status, 0) + 1
+        if trigger.remaining > 0:
+            u = trigger.consume()
+        else:
+            u = HOVER_U_MPS2
+            self.stats.hover_fallbacks += 1
+        self._steps_since_solve += 1
+
+        # bookkeeping for the next step.
+        if valid:
+            self._z_prev[...] = z
+        self._prev_valid = valid
+        self._u_prev = u
+        self._k += 1
+        self.stats.iterations += 1
+        dt_ns = time.perf_counter_ns() - t0
+        self.stats.step_time_ns.append(dt_ns)
+        self.stats.compute_time_s_total += dt_ns * 1e-9
+
+        self._pred_err.append(e)
+        self._x_hist.append(x)
+        self.last = StepInfo(
+            adapted=adapted,
+            solved=solved,
+            fault=fault,
+            x_predicted=x_pred,
+            prediction_error=e,
+            tracking_error=x - self.x_ref,
+            eps=eps,
+        )
+        return u
+
+    # -- read-outs ----------------------------------------------------------------------
+
+    @property
+    def A(self) -> np.ndarray:  # noqa: N802 - the paper's names
+        """Current ``Ahat_k``."""
+        return self._A.copy()
+
+    @property
+    def B(self) -> np.ndarray:  # noqa: N802
+        """Current ``Bhat_k``."""
+        return self._B.copy()
+
+    def theory_report(self, settle_fraction: float = 0.5) -> dict:
+        """Measured against Theorem 1's bounds, as flat JSON-serialisable keys.
+
+        Prediction error ``|e_k|`` against ``sqrt(sigma/beta)``; lifted tracking error
+        ``||z_k - z_ref||`` against ``sqrt(sigma/beta) + sqrt(gamma/(alpha lambda_min(Q)))``;
+        "ultimate" figures over the last ``1 - settle_fraction`` of the steps. The
+        minimum inter-event times are in steps and seconds (Zeno-free iff >= 1 step).
+        The bounds ignore measurement noise, so noisy runs exceed them: reported as measured.
+        """
+        trig = self.control_trigger
+        lam_min = float(np.linalg.eigvalsh(trig.Q).min())
+        pred_bound = math.sqrt(self.sigma / self.beta)
+        track_bound = pred_bound + math.sqrt(trig.gamma / (trig.alpha * lam_min))
+        pred = np.asarray(self._pred_err, dtype=float)
+        lifted = self.observables.lift_many(np.asarray(self._x_hist, dtype=float))
+        track = np.linalg.norm(lifted - self.z_ref, axis=1)
+        start = int(len(pred) * settle_fraction)
+        out = {
+            "theory_scheme": self.name,
+            "theory_prediction_error_bound": pred_bound,
+            "theory_tracking_error_bound": track_bound,
+            "theory_settle_fraction": float(settle_fraction),
+        }
+        out.update(_abs_stats("theory_prediction_error", pred[start:], pred_bound))
+        out.update(_abs_stats("theory_tracking_error", track[start:], track_bound))
+        for kind, steps in (
+            ("control", self.stats.control_steps),
+            ("adaptation", self.stats.adaptation_steps),
+        ):
+            gaps = np.diff(np.asarray(steps, dtype=int))
+            min_gap = int(gaps.min()) if gaps.size else None
+            out[f"theory_min_{kind}_inter_event_steps"] = min_gap
+            out[f"theory_min_{kind}_inter_event_s"] = None if min_gap is None else min_gap * self.dt_s
+            out[f"theory_mean_{kind}_inter_event_s"] = float(gaps.mean()) * self.dt_s if gaps.size else None
+        out["theory_zeno_min_steps_bound"] = self._zeno_bound_steps()
+        return out
+
+    def _zeno_bound_steps(self) -> float:
+        """``j >= gamma / (L_v Mbar (2 + alpha))`` of the Zeno-freeness proof, for the current model."""
+        trig = self.control_trigger
+        (u_min, u_max), (x_min, x_max) = self.mpc.u_bounds, self.mpc.x_bounds
+        l1, l2 = max(abs(x_min), abs(x_max)), max(abs(u_min), abs(u_max))
+        z_max = float(np.linalg.norm(self.observables.lift(l1)))
+        l_v = 4.0 * float(np.linalg.eigvalsh(trig.Q).max()) * z_max
+        m_a = float(np.linalg.norm(self._A - np.eye(self._A.shape[0]), 2))
+        m_b = float(np.linalg.norm(self._B, 2))
+        m_bar = m_a * z_max + m_b * l2
+        denom = l_v * m_bar * (2.0 + trig.alpha)
+        return float(trig.gamma / denom) if denom > 0 else math.inf
+
+
+def _abs_stats(prefix: str, values: np.ndarray, bound: float) -> dict:
+    v = np.abs(values[np.isfinite(values)])
+    if v.size == 0:
+        return {f"{prefix}_max": None, f"{prefix}_rms": None, f"{prefix}_within_bound_fraction": None}
+    return {
+        f"{prefix}_max": float(v.max()),
+        f"{prefix}_rms": float(np.sqrt(np.mean(v * v))),
+        f"{prefix}_within_bound_fraction": float(np.mean(v <= bound)),
+    }
+
+
+def make_controller(config, model: KoopmanModel) -> Scheme:
+    """The scheme ``config.run.scheme`` names, built from ``config.mpc``, ``.triggers``, ``.koopman``."""
+    scheme = config.run.scheme
+    if scheme not in SCHEMES:
+        raise ValueError(f"run.scheme: got {scheme!r}; allowed: {', '.join(SCHEMES)}")
+    obs = model.make_observables()
+    trig = config.triggers
+    mpc = KoopmanMPC.from_config(config.mpc, model.A, model.B, model.C, config.run.x_ref, obs.constant_index)
+    control_trigger = ControlTrigger(
+        trig.q_weight * np.eye(obs.dim), trig.alpha, trig.gamma, config.mpc.horizon
+    )
+    adaptation = None
+    adaptation_trigger = None
+    if scheme != "etc":
+        kc = config.koopman
+        adaptation = WindowedAdaptation(
+            kc.window, kc.forgetting, kc.rcond, obs.constant_index, **_adaptation_options(kc)
+        )
+    if scheme == "etac":
+        adaptation_trigger = AdaptationTrigger(trig.sigma, trig.beta)
+    return Scheme(
+        scheme,
+        model,
+        mpc,
+        control_trigger,
+        adaptation,
+        adaptation_trigger,
+        x_ref=config.run.x_ref,
+        dt_s=config.scene.control_dt_s,
+        sigma=trig.sigma,
+        beta=trig.beta,
+    )
+
+
+def _adaptation_options(koopman_config) -> dict:
+    """Optional WindowedAdaptation keywords the koopman config section may carry."""
+    names = ("weighting", "min_rank")
+    return {n: getattr(koopman_config, n) for n in names if hasattr(koopman_config, n)}
+
+
+__all__ = ["SCHEMES", "Scheme", "SchemeStats", "StepInfo", "make_controller"]
