@@ -121,11 +121,15 @@ class GroundEffectConfig:
 class VehicleConfig:
     """Inner loop gains and end-of-run limits."""
 
-    attitude_kp: float = 40.0
-    attitude_kd: float = 8.0
+    # Attitude PD per unit inertia (1/s^2, 1/s): 12 rad/s, damping 0.8, run at 100 Hz.
+    attitude_kp: float = 150.0
+    attitude_kd: float = 20.0
     yaw_kp: float = 4.0
     yaw_kd: float = 1.0
-    lateral_hold_gain: float = 1.0
+    # Tilt (rad) per unit ventral flow (1/s). The lateral loop's crossover is g k / h: it must
+    # stay below the attitude loop's bandwidth down to touchdown (h ~ 0.1 m), so k is small;
+    # 0.1 holds from 8 m (slowly, t_1/2 ~ 4 s) to 0.1 m without a limit cycle.
+    lateral_hold_gain: float = 0.1
     lateral_hold: bool = True
     tipover_deg: float = 60.0
     max_tilt_deg: float = 10.0

@@ -168,12 +168,29 @@ def test_thrust_saturation_is_reported(make_scene):
 
 def test_ventral_flow_convention_and_lateral_hold(make_scene):
     s = make_scene(**STILL, **GE_OFF)
-    s.reset(3.0, 0.0)
+    s.reset(1.0, 0.0)
     s.data.qvel[s._free_dof : s._free_dof + 2] = (0.6, 0.3)
     s.forward()
     fu, fv = s.true_ventral_flow
-    assert fu == pytest.approx(0.6 / 3.0) and fv == pytest.approx(-0.3 / 3.0)  # v = body -y
+    assert fu == pytest.approx(0.6 / 1.0) and fv == pytest.approx(-0.3 / 1.0)  # v = body -y
     for _ in range(600):  # 6 s of vision-style hold: only the flow, no height
         s.step(0.0, s.true_ventral_flow)
     assert np.hypot(*s.vehicle_velocity_mps[:2]) < 0.03
-    assert abs(s.height_m - 3.0) < 0.1 and s.outcome is None
+    assert abs(s.height_m - 1.0) < 0.1 and s.outcome is None
+
+
+@pytest.mark.parametrize("h0", [0.15, 1.5])
+def test_lateral_hold_converges_without_a_limit_cycle_near_the_deck(make_scene, h0):
+    # the loop gain g k / h grows as the deck nears; the default k must stay stable at 0.15 m
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(h0, 0.0)
+    s.data.qvel[s._free_dof : s._free_dof + 2] = (0.2, -0.1)
+    s.forward()
+    speeds, tilts = [], []
+    for _ in range(1000):
+        s.step(0.0, s.true_ventral_flow)
+        speeds.append(np.hypot(*s.vehicle_velocity_mps[:2]))
+        tilts.append(s.tilt_deg)
+    assert max(speeds[500:]) < 0.1 * speeds[0]  # decayed to < 10% in 5-10 s, and stays there
+    assert max(tilts[500:]) < 0.2  # no sustained oscillation (the bad gain gave 12 deg)
+    assert s.outcome is None
