@@ -62,7 +62,8 @@ def _int(section: str, name: str, value: Any, minimum: int) -> None:
 PROFILES = ("sum_of_sines", "sine", "still")
 SENSORS = ("vision", "synthetic")
 SCHEMES = ("etac", "ttac", "etc")
-FLOW_METHODS = ("lk_similarity", "dis_affine", "registration")
+# Must match mjland.vision.flow.METHODS (a test checks); the comparison is in docs/vision.md.
+FLOW_METHODS = ("lk_keyframe", "lk_pair", "dis_keyframe", "ecc_keyframe")
 
 
 @dataclass(frozen=True)
@@ -152,7 +153,10 @@ class SensorConfig:
     width: int = 160
     height: int = 120
     frame_divisor: int = 1
-    method: str = "lk_similarity"
+    method: str = "lk_keyframe"
+    keyframe_max_frames: int = 40
+    slope_window: int = 40
+    slope_order: int = 2
 
     def __post_init__(self):
         _choice("sensor", "kind", self.kind, SENSORS)
@@ -161,6 +165,12 @@ class SensorConfig:
         _int("sensor", "height", self.height, 16)
         _int("sensor", "frame_divisor", self.frame_divisor, 1)
         _choice("sensor", "method", self.method, FLOW_METHODS)
+        _int("sensor", "keyframe_max_frames", self.keyframe_max_frames, 11)
+        _int("sensor", "slope_window", self.slope_window, 5)
+        if self.slope_order not in (1, 2):
+            raise ConfigError(
+                f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
+            )
 
 
 @dataclass(frozen=True)

@@ -4,16 +4,19 @@ Method (docs/vision.md): a keyframe is held for several frames; its features are
 tracked into every new frame (no drift accumulates within a keyframe); the
 gyro-derotated correspondences are fitted robustly by the plane-induced homography
 (``mjland.vision.plane_motion``), which gives the height ratio ``h / h_key``
-exactly. Chaining keyframes gives a low-noise log-height track ``L(t) = log h``;
-``x = dL/dt`` and the ventral flows are the slopes of a short causal
-least-squares line over the last ``slope_window`` frames. Only past frames are used.
+exactly. Chaining keyframes gives a low-noise log-height track ``L(t) = log h``; a new
+keyframe runs beside the old one for ``handover_frames`` before it takes over,
+its offset in ``L`` averaged over the overlap (young keyframes are biased);
+``x = dL/dt`` and the ventral flows are the derivatives, at the newest frame, of a
+least-squares parabola through the last ``slope_window`` samples (no lag for a
+linearly varying rate). Only past frames are used: the estimate is causal.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -31,15 +34,17 @@ class FlowParams:
     """Tuning of the estimator; the defaults are the measured best (docs/vision.md)."""
 
     keyframe_max_frames: int = 40
+    handover_frames: int = 10
     keyframe_max_scale: float = 1.15
     keyframe_min_alive: float = 0.5
-    slope_window: int = 10
+    slope_window: int = 40
+    slope_order: int = 2
     min_inliers: int = 12
     min_inlier_fraction: float = 0.5
     max_residual_px: float = 1.0
     huber_px: float = 0.3
     ransac_px: float = 1.5
-    fit_rotation: bool = True
+    fit_rotation: bool | None = None  # None: fit a residual rotation only without a gyro
     reanchor_after_failures: int = 3
     black_level: float = 10.0
     overexposed_level: float = 250.0
@@ -49,6 +54,14 @@ class FlowParams:
     def __post_init__(self):
         if self.keyframe_max_frames < 1:
             raise ValueError("FlowParams.keyframe_max_frames: must be >= 1")
+        if not 0 <= self.handover_frames < self.keyframe_max_frames or (
+            self.keyframe_max_frames == 1 and self.handover_frames
+        ):
+            raise ValueError("FlowParams.handover_frames: must be in [0, keyframe_max_frames)")
+        if self.slope_order not in (1, 2) or self.slope_window < 2 * self.slope_order + 1 - (
+            self.slope_order == 1
+        ):
+            raise ValueError("FlowParams.slope_order: 1 (line) or 2 (parabola, window >= 5)")
         if self.slope_window < 2:
             raise ValueError("FlowParams.slope_window: must be >= 2 (a slope needs two samples)")
         if not self.keyframe_max_scale > 1.0:
@@ -75,10 +88,20 @@ def frame_problem(gray: np.ndarray, params: FlowParams = FlowParams()) -> str:
     return ""
 
 
-def _slope(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Least-squares slopes of the columns of ``y`` against ``t``."""
-    tc = t - t.mean()
-    return (tc @ (y - y.mean(axis=0))) / (tc @ tc)
+def _slope(t: np.ndarray, y: np.ndarray, order: int = 1) -> np.ndarray:
+    """Slopes of the columns of ``y`` at the newest ``t``: least-squares line or parabola.
+
+    A line's slope is the mean rate over the window (lag half the window); a
+    parabola's derivative at the newest sample has no lag for a linearly varying
+    rate but more noise.
+    """
+    tc = t - t[-1]
+    if order == 1 or len(t) < 5:
+        tm = tc - tc.mean()
+        return (tm @ (y - y.mean(axis=0))) / (tm @ tm)
+    a = np.column_stack([np.ones_like(tc), tc, tc**2])
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    return coef[1]
 
 
 def to_gray(frame: np.ndarray) -> np.ndarray:
@@ -88,6 +111,19 @@ def to_gray(frame: np.ndarray) -> np.ndarray:
     if frame.dtype != np.uint8:
         frame = np.clip(np.nan_to_num(frame), 0, 255).astype(np.uint8)
     return frame
+
+
+class _Track:
+    """One keyframe: its matcher, attitude, rotation since, and offset in the log-height chain."""
+
+    def __init__(self, matcher, normal: np.ndarray, L0: float, Q0: np.ndarray):
+        self.matcher = matcher
+        self.normal = normal
+        self.rot = np.eye(3)
+        self.L0 = L0
+        self.Q0 = Q0
+        self.age = 0
+        self.offsets: list[tuple[float, float, float]] = []
 
 
 class FlowEstimator:
@@ -100,8 +136,8 @@ class FlowEstimator:
             raise ValueError(f"method: got {method!r}; allowed: {', '.join(METHODS)}")
         p = params or FlowParams()
         if method == "lk_pair":
-            # The single-pair baseline: re-anchor every frame, slope of two samples.
-            p = FlowParams(**{**p.__dict__, "keyframe_max_frames": 1, "slope_window": 2})
+            # The single-pair baseline: a new keyframe every frame, slope of two samples.
+            p = replace(p, keyframe_max_frames=1, handover_frames=0, slope_window=2)
         self.intrinsics = intrinsics
         self.method = method
         self.params = p
@@ -114,41 +150,43 @@ class FlowEstimator:
         self.reset()
 
     def reset(self) -> None:
-        """Forget keyframe, history and held value."""
-        self.matcher = self._matcher_factory()
+        """Forget keyframes, history and the held value."""
         self._t_s = 0.0
-        self._has_key = False
-        self._key_normal = LEVEL_NORMAL
-        self._key_rot = np.eye(3)
-        self._key_L = 0.0
-        self._key_Q = np.zeros(2)
-        self._frames_since_key = 0
+        self._primary: _Track | None = None
+        self._candidate: _Track | None = None
         self._failures = 0
         self._history: deque = deque(maxlen=self.params.slope_window)
         self._last_gyro = None
         self._held = FlowMeasurement(0.0, valid=False, reason="no measurement yet")
 
-    def _integrate_gyro(self, gyro, dt_s: float) -> None:
-        if gyro is None:
-            return
-        g = np.asarray(gyro, dtype=float)
+    @property
+    def keyframe_age(self) -> int:
+        """Frames since the keyframe in use was taken (0 without one)."""
+        return 0 if self._primary is None else self._primary.age
+
+    def integrate_gyro(self, gyro_radps: np.ndarray, dt_s: float) -> None:
+        """Add ``dt_s`` of camera rotation (rate in OpenCV camera axes) to the keyframes' derotation.
+
+        ``update`` calls this with its own gyro; call it directly between frames when
+        frames come slower than the gyro (trapezoidal rule on consecutive samples).
+        """
+        g = np.asarray(gyro_radps, dtype=float)
         mid = g if self._last_gyro is None else 0.5 * (g + self._last_gyro)
         self._last_gyro = g
         # Fixed points rotate opposite to the camera: X_k = exp(-[w] dt) X_{k-1}.
-        self._key_rot = rotation_from_vector(-mid * dt_s) @ self._key_rot
+        step = rotation_from_vector(-mid * float(dt_s))
+        for tr in (self._primary, self._candidate):
+            if tr is not None:
+                tr.rot = step @ tr.rot
 
     def _invalid(self, reason: str) -> FlowMeasurement:
         h = self._held
         return FlowMeasurement(h.divergence, h.ventral_x, h.ventral_y, valid=False, reason=reason)
 
-    def _anchor(self, gray: np.ndarray, normal: np.ndarray, L: float, Q: np.ndarray) -> None:
-        self.matcher.anchor(gray)
-        self._has_key = True
-        self._key_normal = normal
-        self._key_rot = np.eye(3)
-        self._key_L, self._key_Q = L, Q
-        self._frames_since_key = 0
-        self._failures = 0
+    def _new_track(self, gray, normal, L0: float, Q0: np.ndarray) -> _Track:
+        matcher = self._matcher_factory()
+        matcher.anchor(gray)
+        return _Track(matcher, normal, L0, Q0)
 
     def update(
         self,
@@ -166,15 +204,17 @@ class FlowEstimator:
         try:
             return self._update(frame, dt_s, gyro_radps, normal_cam)
         except (cv2.error, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-            self._has_key = self._has_key and self._failures < self.params.reanchor_after_failures
-            self._failures += 1
+            self._fail()
             return self._invalid(f"estimator error: {type(exc).__name__}: {str(exc)[:80]}")
 
     def _update(self, frame, dt_s, gyro_radps, normal_cam) -> FlowMeasurement:
         p = self.params
         self._t_s += float(dt_s)
-        self._integrate_gyro(gyro_radps, float(dt_s))
-        self._frames_since_key += 1
+        if gyro_radps is not None:
+            self.integrate_gyro(gyro_radps, dt_s)
+        for tr in (self._primary, self._candidate):
+            if tr is not None:
+                tr.age += 1
         normal = LEVEL_NORMAL if normal_cam is None else np.asarray(normal_cam, dtype=float)
         gray = to_gray(np.asarray(frame))
         if gray.shape != (self.intrinsics.height, self.intrinsics.width):
@@ -186,39 +226,38 @@ class FlowEstimator:
         if problem:
             self._fail()
             return self._invalid(problem)
-        if not self._has_key:
+        if self._primary is None:
             try:
-                self._anchor(gray, normal, 0.0, np.zeros(2))
+                self._primary = self._new_track(gray, normal, 0.0, np.zeros(2))
             except MatchFailed as exc:
                 return self._invalid(str(exc))
+            self._candidate = None
             self._history.clear()
             self._history.append((self._t_s, 0.0, 0.0, 0.0))
             return self._invalid("first frame of a new track: no motion yet")
-        try:
-            key_px, cur_px = self.matcher.match(gray)
-        except MatchFailed as exc:
-            self._fail()
-            return self._invalid(str(exc))
-        fit, reason = self._fit(key_px, cur_px)
+        fit, key_px, cur_px, reason = self._track(self._primary, gray)
+        if reason and self._candidate is not None and self._candidate.offsets:
+            # The old keyframe failed during the overlap: hand over now.
+            self._promote()
+            fit, key_px, cur_px, reason = self._track(self._primary, gray)
         if reason:
             self._fail()
             return self._invalid(reason)
         self._failures = 0
-        L = self._key_L + math.log(fit.height_ratio)
-        Q = self._key_Q + fit.displacement_over_height[:2] / math.sqrt(fit.height_ratio)
+        P = self._primary
+        lnr = math.log(fit.height_ratio)
+        q = fit.displacement_over_height[:2] / math.sqrt(fit.height_ratio)
+        L, Q = P.L0 + lnr, P.Q0 + q
         self._history.append((self._t_s, L, Q[0], Q[1]))
         hist = np.array(self._history)
-        if len(hist) < 2:
-            return self._invalid("one sample: no slope yet")
-        slope = _slope(hist[:, 0], hist[:, 1:4])
-        n_in = int(fit.inliers.sum())
+        slope = _slope(hist[:, 0], hist[:, 1:4], self.params.slope_order)
         inl = fit.inliers
         meas = FlowMeasurement(
             divergence=float(slope[0]),
             ventral_x=float(slope[1]),
             ventral_y=float(slope[2]),
             valid=True,
-            inliers=n_in,
+            inliers=int(inl.sum()),
             residual=fit.residual_px,
             points=cur_px[inl].astype(np.float32),
             vectors=(cur_px[inl] - key_px[inl]).astype(np.float32),
@@ -227,32 +266,67 @@ class FlowEstimator:
             self._fail()
             return self._invalid("non-finite fit")
         self._held = meas
-        alive = self.matcher.alive_fraction(len(key_px))
+        self._renew(gray, normal, fit, len(key_px), L, Q)
+        return meas
+
+    def _track(self, tr: _Track, gray):
+        try:
+            key_px, cur_px = tr.matcher.match(gray)
+        except MatchFailed as exc:
+            return None, None, None, str(exc)
+        fit, reason = self._fit(tr, key_px, cur_px)
+        return fit, key_px, cur_px, reason
+
+    def _renew(self, gray, normal, fit, n_alive: int, L: float, Q: np.ndarray) -> None:
+        """Keyframe management: start a candidate, collect its offsets, hand over."""
+        p = self.params
+        P, C = self._primary, self._candidate
+        if C is not None:
+            cfit, _, _, reason = self._track(C, gray)
+            if not reason:
+                lnr = math.log(cfit.height_ratio)
+                q = cfit.displacement_over_height[:2] / math.sqrt(cfit.height_ratio)
+                C.offsets.append((L - lnr, Q[0] - q[0], Q[1] - q[1]))
+            if C.age >= p.handover_frames and C.offsets:
+                self._promote()
+            return
         scale = max(fit.height_ratio, 1.0 / fit.height_ratio)
         if (
-            self._frames_since_key >= p.keyframe_max_frames
+            P.age >= p.keyframe_max_frames - p.handover_frames
             or scale >= p.keyframe_max_scale
-            or alive < p.keyframe_min_alive
+            or P.matcher.alive_fraction(n_alive) < p.keyframe_min_alive
         ):
             try:
-                self._anchor(gray, normal, L, Q)
+                C = self._new_track(gray, normal, L, Q)
             except MatchFailed:
-                pass  # keep the old keyframe; tracking may still recover
-        return meas
+                return  # keep the old keyframe; a later frame may have more texture
+            C.offsets.append((L, Q[0], Q[1]))
+            if p.handover_frames == 0:
+                self._primary, self._candidate = C, None
+            else:
+                self._candidate = C
+
+    def _promote(self) -> None:
+        """The candidate becomes the keyframe; its offset is the mean over the later overlap."""
+        C = self._candidate
+        late = C.offsets[len(C.offsets) // 2 :]
+        off = np.mean(np.array(late), axis=0)
+        C.L0, C.Q0 = float(off[0]), off[1:3].copy()
+        self._primary, self._candidate = C, None
 
     def _fail(self) -> None:
         self._failures += 1
         if self._failures >= self.params.reanchor_after_failures:
             # The keyframe is no longer trustworthy: start a new track on the next good frame.
-            self._has_key = False
+            self._primary = self._candidate = None
 
-    def _fit(self, key_px: np.ndarray, cur_px: np.ndarray):
+    def _fit(self, tr: _Track, key_px: np.ndarray, cur_px: np.ndarray):
         p = self.params
         if len(key_px) < p.min_inliers:
             return None, f"too few tracked features ({len(key_px)} < {p.min_inliers})"
         k = self.intrinsics
         rays1 = k.rays(key_px)
-        rays2 = k.rays(cur_px) @ self._key_rot  # rows of R^T x2: derotated into keyframe axes
+        rays2 = k.rays(cur_px) @ tr.rot  # rows of R^T x2: derotated into keyframe axes
         derot_px = k.pixels(rays2)
         _, mask = cv2.estimateAffinePartial2D(
             key_px.astype(np.float32), derot_px.astype(np.float32),
@@ -262,16 +336,15 @@ class FlowEstimator:
             return None, "robust similarity fit failed"
         mask = mask.reshape(-1).astype(bool)
         if mask.sum() < p.min_inliers or mask.mean() < p.min_inlier_fraction:
-            return None, (
-                f"tracks do not fit one motion ({int(mask.sum())}/{len(mask)} inliers)"
-            )
+            return None, f"tracks do not fit one motion ({int(mask.sum())}/{len(mask)} inliers)"
+        fit_rot = (self._last_gyro is None) if p.fit_rotation is None else p.fit_rotation
         fit = fit_plane_motion(
-            rays1[mask], rays2[mask], self._key_normal,
-            focal_px=k.fx_px, fit_rotation=p.fit_rotation, huber_px=p.huber_px,
+            rays1[mask], rays2[mask], tr.normal,
+            focal_px=k.fx_px, fit_rotation=fit_rot, huber_px=p.huber_px,
         )
         full = np.zeros(len(mask), bool)
         full[np.flatnonzero(mask)[fit.inliers]] = True
-        fit = type(fit)(fit.w, fit.rotation, fit.height_ratio, full, fit.residual_px)
+        fit = replace(fit, inliers=full)
         if full.sum() < p.min_inliers:
             return None, f"too few inliers after the plane fit ({int(full.sum())})"
         if not (fit.residual_px <= p.max_residual_px) or not fit.height_ratio > 0:

@@ -1,0 +1,152 @@
+"""Optic-flow sensors behind one interface: ``measure(scene) -> FlowMeasurement``, ``reset()``.
+
+``SyntheticSensor``: the paper's sensor, true flow plus white Gaussian noise at an
+SNR, ``sigma = rms(x_ref) / 10^(SNR/20)`` (DESIGN.md section 1), seeded.
+``VisionSensor``: renders camera ``down`` and runs the flow estimator with gyro
+derotation; on a bad frame it holds the last good value and counts the frame.
+The controller never knows which one it has.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from mjland.config import Config, SensorConfig
+from mjland.vision.flow import FlowEstimator, FlowParams
+from mjland.vision.measurement import FlowMeasurement
+
+
+def noise_sigma(snr_db: float, x_ref_rms: float) -> float:
+    """White-noise standard deviation for an SNR in dB: ``rms(x_ref) / 10^(SNR/20)``."""
+    return float(x_ref_rms) / 10.0 ** (float(snr_db) / 20.0)
+
+
+def snr_db(x_true: np.ndarray, x_est: np.ndarray) -> float:
+    """``20 log10(rms(x_true) / rms(x_est - x_true))``: the benchmark's and the sensor's SNR."""
+    t = np.asarray(x_true, dtype=float)
+    e = np.asarray(x_est, dtype=float) - t
+    return float(20.0 * np.log10(np.sqrt(np.mean(t**2)) / np.sqrt(np.mean(e**2))))
+
+
+class SyntheticSensor:
+    """True flow and ventral flows plus white Gaussian noise of ``sigma`` (paper section IV)."""
+
+    def __init__(self, snr_db: float, x_ref_rms: float, rng: np.random.Generator):
+        if not math.isfinite(snr_db):
+            raise ValueError(f"sensor.snr_db: must be finite, got {snr_db!r}")
+        self.sigma = noise_sigma(snr_db, x_ref_rms)
+        self.rng = rng
+        self.invalid_count = 0
+        self.last_frame = None
+
+    def reset(self) -> None:
+        """Nothing to forget: the noise stream continues (seed a new Generator to repeat it)."""
+        self.invalid_count = 0
+
+    def measure(self, scene: Any) -> FlowMeasurement:
+        """``scene.true_flow`` and ``scene.true_ventral_flow`` plus independent noise."""
+        n = self.rng.standard_normal(3) * self.sigma
+        vx, vy = scene.true_ventral_flow
+        return FlowMeasurement(
+            divergence=float(scene.true_flow + n[0]),
+            ventral_x=float(vx + n[1]),
+            ventral_y=float(vy + n[2]),
+        )
+
+
+class VisionSensor:
+    """Camera ``down`` + ``FlowEstimator``: a frame every ``frame_divisor`` control steps."""
+
+    def __init__(
+        self, scene: Any, config: SensorConfig, control_dt_s: float, params: FlowParams | None = None
+    ):
+        from mjland.vision.camera import Camera
+
+        self.config = config
+        self.control_dt_s = float(control_dt_s)
+        self.camera = Camera(scene.model, config.width, config.height)
+        p = params or FlowParams(
+            keyframe_max_frames=config.keyframe_max_frames,
+            slope_window=config.slope_window,
+            slope_order=config.slope_order,
+        )
+        self.estimator = FlowEstimator(self.camera.intrinsics, config.method, p)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the estimator's keyframes, the held value and the counters."""
+        self.estimator.reset()
+        self._step = 0
+        self.invalid_count = 0
+        self.frame_count = 0
+        self.last_frame: np.ndarray | None = None
+        self.last_reason = ""
+        self._last = FlowMeasurement(0.0, valid=False, reason="no frame yet")
+
+    def measure(self, scene: Any) -> FlowMeasurement:
+        """Render (every ``frame_divisor`` steps) and estimate; never raises on a bad frame."""
+        k = self._step
+        self._step += 1
+        try:
+            gyro = self.camera.gyro_in_camera(scene.body_rates)
+        except Exception:  # noqa: BLE001  (a broken gyro read must not stop the loop)
+            gyro = None
+        if k % self.config.frame_divisor != 0:
+            if gyro is not None:
+                self.estimator.integrate_gyro(gyro, self.control_dt_s)
+            return self._last
+        self.frame_count += 1
+        try:
+            frame = self.camera.render_gray(scene.data)
+            normal = self.camera.down_in_camera(scene.data)
+        except Exception as exc:  # noqa: BLE001
+            return self._count_invalid(f"render failed: {type(exc).__name__}: {exc}")
+        self.last_frame = frame
+        dt = self.control_dt_s * (self.config.frame_divisor if k > 0 else 1)
+        m = self.estimator.update(frame, dt, gyro, normal)
+        if not m.valid:
+            return self._count_invalid(m.reason)
+        self._last = m
+        return m
+
+    def _count_invalid(self, reason: str) -> FlowMeasurement:
+        self.invalid_count += 1
+        self.last_reason = reason
+        h = self._last
+        self._last = FlowMeasurement(
+            h.divergence, h.ventral_x, h.ventral_y, valid=False, reason=reason
+        )
+        return self._last
+
+    @property
+    def flow_points(self) -> np.ndarray | None:
+        """Pixel positions of the last frame's inlier tracks (N x 2), for drawing."""
+        return self._last.points
+
+    @property
+    def flow_vectors(self) -> np.ndarray | None:
+        """Their displacements from the keyframe (N x 2, pixels)."""
+        return self._last.vectors
+
+    def close(self) -> None:
+        """Free the camera's GL context."""
+        self.camera.close()
+
+    def __enter__(self) -> VisionSensor:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def make_sensor(config: Config, scene: Any, seed: int):
+    """The sensor ``config.sensor.kind`` names, seeded with ``seed`` (synthetic noise)."""
+    s = config.sensor
+    if s.kind == "synthetic":
+        return SyntheticSensor(s.snr_db, abs(config.run.x_ref), np.random.default_rng(seed))
+    if s.kind == "vision":
+        return VisionSensor(scene, s, config.scene.control_dt_s)
+    raise ValueError(f"sensor.kind: got {s.kind!r}; allowed: 'vision', 'synthetic'")
