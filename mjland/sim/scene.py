@@ -5,10 +5,15 @@
 One ``Scene`` owns one MjModel/MjData. ``step(u)`` runs one control period:
 the inner loop turns ``u`` into four rotor thrust commands (held over the
 period), then MuJoCo runs the physics substeps; at every substep the control
-callback (``ge_callback``) casts a ray straight down from each rotor, sets
-each rotor's actuator gain to the ground-effect factor zeta, moves the deck
-servo's set-point along the heave profile and watches for the first
-foot-deck contact.
+callback (``ge_callback``: installed only during the step, routed by MjData)
+casts ``mj_ray`` straight down (world -z) from each rotor site, excluding the
+vehicle's own body, and sets that rotor's actuator gain to zeta(height). So
+``ctrl`` stays the out-of-ground-effect thrust command (limited to 0..13 N
+like the motor) and the force MuJoCo applies is zeta x ctrl (the yaw reaction
+torque scales alike). The same callback moves the deck servo's set-point
+along the heave profile (second-order hold within the period, with a
+``m a + kv v`` force feedforward) and records the first foot-deck contact and
+the relative vertical speed at that substep.
 
 Conventions: ``height_m`` is the camera's height above the deck surface
 straight below it (the deck is a horizontal box on a vertical slide, so this
@@ -34,7 +39,6 @@ from mjland.sim.vehicle import InnerLoop, VehicleParams, quat_to_rpy
 CAMERA_NAME = "down"
 ROTOR_NAMES = ("fl", "fr", "rl", "rr")
 _DOWN = np.array([0.0, 0.0, -1.0])
-_RAY_CUTOFF_M = 100.0
 
 
 class SceneModelError(InputError):
@@ -89,8 +93,8 @@ class Scene:
         # Per-substep state written by the callback (preallocated: no per-step allocation),
         # and views into MjData/MjModel memory (valid for the data's lifetime).
         d = self.data
-        self._heights = np.full(4, np.inf)
-        self._factors = np.ones(4)
+        self._heights = [math.inf] * 4  # plain lists: cheaper to replace than numpy writes
+        self._factors = [1.0] * 4
         self._geomid = np.zeros(1, dtype=np.int32)
         self._gain = m.actuator_gainprm[:, 0]
         self._ctrl = d.ctrl
@@ -205,6 +209,7 @@ class Scene:
         self._ref = (0.0, zp, vp, ap)
         d.ctrl[self._rotor_ctrl] = self.inner_loop.hover_thrust_n
         self._gain[self._rotor_act] = 1.0
+        self._factors = [1.0] * 4
         self._thrust_cmd = np.full(4, self.inner_loop.hover_thrust_n)
         self.inner_loop.yaw_ref_rad = 0.0
         self.inner_loop.saturated = False
@@ -289,11 +294,11 @@ class Scene:
         inf = math.inf
         heights = [ray(m, d, p, _DOWN, None, 1, quad, geomid) for p in self._rotor_xpos]
         heights = [z if z >= 0.0 else inf for z in heights]
-        self._heights[:] = heights
+        self._heights = heights
         if self._ge_enabled:
             factor = self._factor
             factors = [factor(z) for z in heights]
-            self._factors[:] = factors
+            self._factors = factors
             self._gain[self._rotor_ctrl] = factors
         t_k, z_k, v_k, a_k = self._ref
         s = d.time - t_k
@@ -443,17 +448,18 @@ class Scene:
     @property
     def rotor_heights_m(self) -> np.ndarray:
         """Per-rotor height above the surface straight below (mj_ray; inf if none) (4,)."""
-        return self._heights.copy()
+        return np.array(self._heights)
 
     @property
     def ground_effect_factors(self) -> np.ndarray:
         """Per-rotor zeta applied in the physics (all 1 with ground effect off) (4,)."""
-        return self._factors.copy()
+        return np.array(self._factors)
 
     @property
     def ground_effect_factor(self) -> float:
         """Mean zeta of the four rotors."""
-        return float(self._factors.mean())
+        f = self._factors
+        return (f[0] + f[1] + f[2] + f[3]) / 4.0
 
     @property
     def thrust_commands_n(self) -> np.ndarray:
