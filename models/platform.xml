@@ -39,7 +39,7 @@
       <joint name="heave" type="slide" axis="0 0 1" damping="0"/>
       <geom name="deck" type="box" size="10 10 0.05" mass="500" material="deck_mat"
             contype="1" conaffinity="2" condim="3" friction="0.8 0.02 0.001"/>
-      <site name="deck_surface" pos="0 0 0.05" size="0.01"/>
+      <site name="deck_surface" pos="0 0 0.05" size="0.01" group="5"/>
     </body>
   </worldbody>
 

@@ -19,6 +19,7 @@
                     image +u (columns, right) = body +x, image up = body +y (so image +v,
                     rows downward = body -y). fovy = 60 deg (vertical); at W x H pixels
                     f_px = (H/2)/tan(30 deg) = 0.866 H. Near clip 0.01 m (scene.xml).
+    sites           all in group 5 (not rendered by default: the camera must see only the deck)
     IMU             site `imu` at the body origin: gyro `gyro` (rad/s, body axes),
                     accelerometer `accel` (m/s^2, body axes, reads +g when at rest)
 -->
@@ -45,7 +46,7 @@
       <freejoint name="quad_free"/>
       <inertial pos="0 0 0" mass="1.3" diaginertia="0.015 0.015 0.027"/>
       <camera name="down" pos="0 0 0" fovy="60"/>
-      <site name="imu" pos="0 0 0" size="0.005"/>
+      <site name="imu" pos="0 0 0" size="0.005" group="5"/>
       <geom name="core" class="quad_collide" type="box" pos="0 0 0.03" size="0.06 0.06 0.02"
             material="quad_body"/>
       <geom name="arm_fl_rr" class="quad_visual" type="capsule" size="0.008"
@@ -76,10 +77,10 @@
             material="foot"/>
       <geom name="foot_rr" class="quad_collide" type="sphere" pos="-0.1 -0.1 -0.085" size="0.015"
             material="foot"/>
-      <site name="rotor_fl" pos="0.1626 0.1626 0.03" size="0.01"/>
-      <site name="rotor_fr" pos="0.1626 -0.1626 0.03" size="0.01"/>
-      <site name="rotor_rl" pos="-0.1626 0.1626 0.03" size="0.01"/>
-      <site name="rotor_rr" pos="-0.1626 -0.1626 0.03" size="0.01"/>
+      <site name="rotor_fl" pos="0.1626 0.1626 0.03" size="0.01" group="5"/>
+      <site name="rotor_fr" pos="0.1626 -0.1626 0.03" size="0.01" group="5"/>
+      <site name="rotor_rl" pos="-0.1626 0.1626 0.03" size="0.01" group="5"/>
+      <site name="rotor_rr" pos="-0.1626 -0.1626 0.03" size="0.01" group="5"/>
     </body>
   </worldbody>
 
