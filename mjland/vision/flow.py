@@ -58,12 +58,10 @@ class FlowParams:
             self.keyframe_max_frames == 1 and self.handover_frames
         ):
             raise ValueError("FlowParams.handover_frames: must be in [0, keyframe_max_frames)")
-        if self.slope_order not in (1, 2) or self.slope_window < 2 * self.slope_order + 1 - (
-            self.slope_order == 1
-        ):
-            raise ValueError("FlowParams.slope_order: 1 (line) or 2 (parabola, window >= 5)")
-        if self.slope_window < 2:
-            raise ValueError("FlowParams.slope_window: must be >= 2 (a slope needs two samples)")
+        if self.slope_order not in (1, 2):
+            raise ValueError("FlowParams.slope_order: 1 (line) or 2 (parabola)")
+        if self.slope_window < (2 if self.slope_order == 1 else 5):
+            raise ValueError("FlowParams.slope_window: >= 2 for a line, >= 5 for a parabola")
         if not self.keyframe_max_scale > 1.0:
             raise ValueError("FlowParams.keyframe_max_scale: must be > 1")
         if self.min_inliers < 4:
@@ -113,6 +111,11 @@ def to_gray(frame: np.ndarray) -> np.ndarray:
     return frame
 
 
+def _ventral_increment(tr, fit) -> np.ndarray:
+    """Camera displacement since the keyframe over the mean height, in current image axes."""
+    return (tr.rot @ fit.displacement_over_height)[:2] / math.sqrt(fit.height_ratio)
+
+
 class _Track:
     """One keyframe: its matcher, attitude, rotation since, and offset in the log-height chain."""
 
@@ -137,7 +140,9 @@ class FlowEstimator:
         p = params or FlowParams()
         if method == "lk_pair":
             # The single-pair baseline: a new keyframe every frame, slope of two samples.
-            p = replace(p, keyframe_max_frames=1, handover_frames=0, slope_window=2)
+            p = replace(
+                p, keyframe_max_frames=1, handover_frames=0, slope_window=2, slope_order=1
+            )
         self.intrinsics = intrinsics
         self.method = method
         self.params = p
@@ -246,7 +251,7 @@ class FlowEstimator:
         self._failures = 0
         P = self._primary
         lnr = math.log(fit.height_ratio)
-        q = fit.displacement_over_height[:2] / math.sqrt(fit.height_ratio)
+        q = _ventral_increment(P, fit)
         L, Q = P.L0 + lnr, P.Q0 + q
         self._history.append((self._t_s, L, Q[0], Q[1]))
         hist = np.array(self._history)
@@ -285,7 +290,7 @@ class FlowEstimator:
             cfit, _, _, reason = self._track(C, gray)
             if not reason:
                 lnr = math.log(cfit.height_ratio)
-                q = cfit.displacement_over_height[:2] / math.sqrt(cfit.height_ratio)
+                q = _ventral_increment(C, cfit)
                 C.offsets.append((L - lnr, Q[0] - q[0], Q[1] - q[1]))
             if C.age >= p.handover_frames and C.offsets:
                 self._promote()

@@ -88,8 +88,13 @@ class PosedScene:
 
     @property
     def true_ventral_flow(self) -> tuple[float, float]:
-        """Camera velocity over h in image axes (u = body +x, v = body -y) (1/s)."""
+        """Camera velocity relative to the deck over h, image axes (u = body +x, v = body -y) (1/s).
+
+        Relative to the deck, as the camera sees it: with the body tilted, the world
+        vertical velocity of a heaving deck would otherwise leak into the lateral axes.
+        """
         rot = self.data.xmat[self._quad].reshape(3, 3)
-        v = self.data.qvel[self._fv : self._fv + 3]
+        v = self.data.qvel[self._fv : self._fv + 3].copy()
+        v[2] -= self.data.qvel[self._hv]
         vb = rot.T @ v
         return float(vb[0] / self._h), float(-vb[1] / self._h)

@@ -1,0 +1,99 @@
+"""Sensors: the synthetic sensor's SNR, determinism, the vision sensor's hold-and-count."""
+
+import numpy as np
+import pytest
+
+import mjland  # noqa: F401  (MUJOCO_GL before mujoco)
+from mjland.config import Config
+from mjland.vision.posed_scene import PosedScene
+from mjland.vision.sensors import SyntheticSensor, VisionSensor, make_sensor, noise_sigma, snr_db
+
+
+class _FakeScene:
+    """Just the truth getters a synthetic sensor reads."""
+
+    true_flow = -0.3
+    true_ventral_flow = (0.05, -0.02)
+
+
+def test_sigma_follows_the_design_formula():
+    # DESIGN.md 1: 35 dB at x_ref = -0.3 is about 0.0053 1/s.
+    assert noise_sigma(35.0, 0.3) == pytest.approx(0.3 / 10 ** (35 / 20))
+    assert noise_sigma(35.0, 0.3) == pytest.approx(0.0053, abs=1e-4)
+
+
+@pytest.mark.parametrize("target_db", [20.0, 35.0, 50.0])
+def test_synthetic_sensor_snr_over_a_long_run_equals_the_configured_snr(target_db):
+    s = SyntheticSensor(target_db, 0.3, np.random.default_rng(7))
+    x = np.array([s.measure(_FakeScene()).divergence for _ in range(20000)])
+    # 20000 samples: the rms estimate's relative spread is 1/sqrt(2N) = 0.5 %, 0.04 dB; 0.5 dB is
+    # the issue's tolerance.
+    assert snr_db(np.full_like(x, -0.3), x) == pytest.approx(target_db, abs=0.5)
+
+
+def test_synthetic_sensor_is_seeded():
+    a = SyntheticSensor(35.0, 0.3, np.random.default_rng(3))
+    b = SyntheticSensor(35.0, 0.3, np.random.default_rng(3))
+    c = SyntheticSensor(35.0, 0.3, np.random.default_rng(4))
+    ma = [a.measure(_FakeScene()) for _ in range(5)]
+    mb = [b.measure(_FakeScene()) for _ in range(5)]
+    mc = [c.measure(_FakeScene()) for _ in range(5)]
+    assert [m.divergence for m in ma] == [m.divergence for m in mb]
+    assert [m.ventral_x for m in ma] == [m.ventral_x for m in mb]
+    assert [m.divergence for m in ma] != [m.divergence for m in mc]
+    assert all(m.valid for m in ma)
+
+
+def test_make_sensor_builds_the_configured_kind():
+    rig = PosedScene()
+    syn = make_sensor(Config(), rig, seed=1)
+    assert isinstance(syn, SyntheticSensor)
+    assert syn.sigma == pytest.approx(noise_sigma(35.0, 0.3))
+    vis = make_sensor(Config().with_overrides({"sensor": {"kind": "vision"}}), rig, seed=1)
+    try:
+        assert isinstance(vis, VisionSensor)
+        assert vis.camera.width == 160 and vis.camera.height == 120
+    finally:
+        vis.close()
+
+
+@pytest.mark.render
+def test_vision_sensor_holds_the_last_good_value_and_counts_bad_frames():
+    rig = PosedScene()
+    cfg = Config().with_overrides({"sensor": {"kind": "vision"}}).sensor
+    with VisionSensor(rig, cfg, 0.01) as sensor:
+        for k in range(30):
+            h = 2.0 * np.exp(-0.3 * 0.01 * k)
+            rig.pose(h, -0.3 * h)
+            good = sensor.measure(rig)
+        assert good.valid and sensor.invalid_count == 1  # the first frame has no motion yet
+        assert sensor.last_frame.shape == (120, 160)
+        assert sensor.flow_points is not None and len(sensor.flow_points) > 10
+        real_render = sensor.camera.render_gray
+        sensor.camera.render_gray = lambda data: np.zeros((120, 160), np.uint8)
+        black = [sensor.measure(rig) for _ in range(3)]
+        assert all(not m.valid and "black" in m.reason for m in black)
+        assert all(m.divergence == good.divergence for m in black)
+
+        def broken(data):
+            raise RuntimeError("GL context lost")
+
+        sensor.camera.render_gray = broken
+        m = sensor.measure(rig)  # must not raise in the loop
+        assert not m.valid and "GL context lost" in m.reason
+        assert sensor.invalid_count == 1 + 3 + 1
+        sensor.camera.render_gray = real_render
+        sensor.reset()
+        assert sensor.invalid_count == 0
+
+
+@pytest.mark.render
+def test_frame_divisor_renders_every_nth_step():
+    rig = PosedScene()
+    cfg = Config().with_overrides({"sensor": {"kind": "vision", "frame_divisor": 4}}).sensor
+    with VisionSensor(rig, cfg, 0.01) as sensor:
+        for k in range(40):
+            h = 2.0 * np.exp(-0.3 * 0.01 * k)
+            rig.pose(h, -0.3 * h)
+            sensor.measure(rig)
+        assert sensor.frame_count == 10
