@@ -257,8 +257,15 @@ class TriggerConfig:
     gamma: float = 1e-4
     alpha: float = 0.09
     q_weight: float = 100.0
+    # Not in the paper: also re-solve the MPC at every step whose adaptation was applied
+    # (the stored sequence was planned on the old model). Off = the paper's ev rule.
+    resolve_on_adaptation: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.resolve_on_adaptation, bool):
+            raise ConfigError(
+                f"triggers.resolve_on_adaptation: expected true or false, got {self.resolve_on_adaptation!r}"
+            )
         _positive("triggers", "sigma", self.sigma)
         _in_range("triggers", "beta", self.beta, 0.0, 1.0, lo_open=True)
         _positive("triggers", "gamma", self.gamma)

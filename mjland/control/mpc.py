@@ -76,6 +76,7 @@ class OSQPSettings:
     check_termination: int = 5
     polishing: bool = False
     scaling: int = 2
+    rho: float = 0.1  # OSQP's default; restored by reset_warm_start (adaptive rho moves it)
     use_public_api: bool = False
 
     def as_kwargs(self) -> dict:
@@ -87,6 +88,7 @@ class OSQPSettings:
             check_termination=self.check_termination,
             polishing=self.polishing,
             scaling=self.scaling,
+            rho=self.rho,
             warm_starting=True,
             verbose=False,
         )
@@ -149,9 +151,12 @@ class KoopmanMPC:
         self._write_model_values(A, B)
         a_mat.data[:] = self._a_data
         self._set_first_row_bounds(np.zeros(self.q_free))
+        hessian = self._hessian()
+        self._p_data = hessian.data.copy()
+        self._f = self._gradient()
         self._osqp = _Solver(
-            self._hessian(),
-            self._gradient(),
+            hessian,
+            self._f,
             a_mat,
             self._l,
             self._u,
@@ -208,10 +213,30 @@ class KoopmanMPC:
         return self.horizon * self.q_free + k
 
     def _hessian(self) -> sp.csc_matrix:
+        """Upper triangle of ``blkdiag(P C_f'C_f, ..., P_b C_f'C_f, R I)``, structural nonzeros only.
+
+        Explicit zeros would be kept by OSQP as entries of its KKT matrix (a dense
+        R block fills the factorisation), so only the nonzero products are stored.
+        """
         p_w, p_b, r_w = self._weights
-        ctc = np.triu(np.outer(self._c_free, self._c_free))
-        blocks = [p_w * ctc] * (self.horizon - 1) + [p_b * ctc, r_w * np.eye(self.horizon)]
-        return sp.csc_matrix(sp.block_diag(blocks, format="csc"))
+        nz = np.flatnonzero(self._c_free)
+        rows, cols, vals = [], [], []
+        for k in range(1, self.horizon + 1):
+            weight = p_b if k == self.horizon else p_w
+            base = self._zi(k)
+            for a_i in nz:
+                for a_j in nz:
+                    if a_i <= a_j and weight != 0.0:
+                        rows.append(base + a_i)
+                        cols.append(base + a_j)
+                        vals.append(weight * self._c_free[a_i] * self._c_free[a_j])
+        for k in range(self.horizon):
+            rows.append(self._ui(k))
+            cols.append(self._ui(k))
+            vals.append(r_w)
+        hessian = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_var, self.n_var))
+        hessian.sort_indices()
+        return hessian
 
     def _gradient(self) -> np.ndarray:
         """``-P (x_ref - c_const) C_f'`` per stage: the linear part of half the paper's cost."""
@@ -396,8 +421,16 @@ class KoopmanMPC:
         return out
 
     def reset_warm_start(self) -> None:
-        """Forget the stored solution (the next solve starts from OSQP's last iterate)."""
+        """Forget the stored solution: the next solve starts from zero with the initial rho.
+
+        With this a reset controller repeats a run exactly: OSQP otherwise starts from
+        its last iterate and its last adapted rho, and every matrix update unscales and
+        rescales its stored P and q, which drift by rounding; so all data are re-sent.
+        """
         self._last_w = self._last_y = None
+        self._osqp.reload(self._p_data, self._f, self._a_data, self._l, self._u)
+        self._model_dirty = False
+        self._osqp.restart(np.zeros(self.n_var), np.zeros(self.n_con), self.settings.rho)
 
 
 class _Solver:
@@ -446,6 +479,23 @@ class _Solver:
         else:
             self.public.warm_start(x=x, y=y)
 
+    def reload(self, p_data, q, a_data, l, u) -> None:  # noqa: E741
+        """Re-send every number of the problem (same sparsity): undoes rounding drift."""
+        if self.raw is not None:
+            self.raw.update_data_mat(P_x=p_data, P_i=None, A_x=a_data, A_i=None)
+            self.raw.update_data_vec(q=q, l=l, u=u)
+        else:
+            self.public.update(Px=p_data, Ax=a_data)
+            self.public.update(q=q, l=l, u=u)
+
+    def restart(self, x: np.ndarray, y: np.ndarray, rho: float) -> None:
+        """Iterate and step size back to a known start (determinism after a reset)."""
+        if self.raw is not None:
+            self.raw.update_rho(rho)
+        else:
+            self.public.update_settings(rho=rho)
+        self.warm_start(x, y)
+
     def solve(self):
         """``(status_val, status, iterations, x, y)``; x, y are fresh arrays."""
         if self.raw is not None:
@@ -458,10 +508,12 @@ class _Solver:
 
 def _check_model(A, B, C, q: int | None = None):  # noqa: N803
     A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float).reshape(A.shape[0], -1) if np.ndim(B) else np.asarray(B)
+    B = np.asarray(B, dtype=float)
     C = np.asarray(C, dtype=float).reshape(1, -1)
     if A.ndim != 2 or A.shape[0] != A.shape[1]:
         raise ValueError(f"KoopmanMPC: A must be square (q, q), got shape {A.shape}")
+    if B.shape == (A.shape[0],):
+        B = B.reshape(-1, 1)
     if q is not None and A.shape[0] != q:
         raise ValueError(f"KoopmanMPC: A must keep its shape ({q}, {q}), got {A.shape}")
     if B.shape != (A.shape[0], 1):

@@ -99,6 +99,7 @@ class Scheme:
         dt_s: float,
         sigma: float,
         beta: float,
+        resolve_on_adaptation: bool = False,
     ):
         if name not in SCHEMES:
             raise ValueError(f"run.scheme: got {name!r}; allowed: {', '.join(SCHEMES)}")
@@ -117,6 +118,7 @@ class Scheme:
         self.dt_s = float(dt_s)
         self.sigma = float(sigma)
         self.beta = float(beta)
+        self.resolve_on_adaptation = bool(resolve_on_adaptation)
         self._adapt_every_step = name == "ttac"
         self._solve_every_step = name == "ttac"
         self._c = np.asarray(model.C[0], dtype=float)
@@ -196,7 +198,7 @@ class Scheme:
             ev = True
             eps = math.nan
         else:
-            ev = trigger.check(z) or not valid
+            ev = trigger.check(z) or not valid or (adapted and self.resolve_on_adaptation)
             eps = trigger.last_eps
         solved = fault = False
         if ev:
@@ -294,7 +296,7 @@ class Scheme:
         out["theory_zeno_min_steps_bound"] = self._zeno_bound_steps()
         return out
 
-    def _zeno_bound_steps(self) -> float:
+    def _zeno_bound_steps(self) -> float | None:
         """``j >= gamma / (L_v Mbar (2 + alpha))`` of the Zeno-freeness proof, for the current model."""
         trig = self.control_trigger
         (u_min, u_max), (x_min, x_max) = self.mpc.u_bounds, self.mpc.x_bounds
@@ -305,7 +307,7 @@ class Scheme:
         m_b = float(np.linalg.norm(self._B, 2))
         m_bar = m_a * z_max + m_b * l2
         denom = l_v * m_bar * (2.0 + trig.alpha)
-        return float(trig.gamma / denom) if denom > 0 else math.inf
+        return float(trig.gamma / denom) if denom > 0 else None
 
 
 def _abs_stats(prefix: str, values: np.ndarray, bound: float) -> dict:
@@ -335,7 +337,13 @@ def make_controller(config, model: KoopmanModel) -> Scheme:
     if scheme != "etc":
         kc = config.koopman
         adaptation = WindowedAdaptation(
-            kc.window, kc.forgetting, kc.rcond, obs.constant_index, **_adaptation_options(kc)
+            kc.window,
+            kc.forgetting,
+            kc.rcond,
+            obs.constant_index,
+            weighting=kc.weighting,
+            split=kc.split,
+            min_rank=kc.min_rank,
         )
     if scheme == "etac":
         adaptation_trigger = AdaptationTrigger(trig.sigma, trig.beta)
@@ -350,13 +358,8 @@ def make_controller(config, model: KoopmanModel) -> Scheme:
         dt_s=config.scene.control_dt_s,
         sigma=trig.sigma,
         beta=trig.beta,
+        resolve_on_adaptation=trig.resolve_on_adaptation,
     )
-
-
-def _adaptation_options(koopman_config) -> dict:
-    """Optional WindowedAdaptation keywords the koopman config section may carry."""
-    names = ("weighting", "min_rank")
-    return {n: getattr(koopman_config, n) for n in names if hasattr(koopman_config, n)}
 
 
 __all__ = ["SCHEMES", "Scheme", "SchemeStats", "StepInfo", "make_controller"]

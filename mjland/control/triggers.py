@@ -32,8 +32,9 @@ class ControlTrigger:
             raise ValueError(f"ControlTrigger: Q must be a square matrix, got shape {Q.shape}")
         if not np.allclose(Q, Q.T) or np.linalg.eigvalsh(Q).min() <= 0:
             raise ValueError("ControlTrigger: Q must be symmetric positive definite (paper: Q = Q' > 0)")
-        if not (isinstance(alpha, (int, float)) and 0.0 < alpha < 1.0):
-            raise ValueError(f"ControlTrigger: alpha must be in (0, 1), got {alpha!r}")
+        # The paper asks alpha in (0, 1); 1 is allowed as triggers.alpha allows it.
+        if not (isinstance(alpha, (int, float)) and 0.0 < alpha <= 1.0):
+            raise ValueError(f"ControlTrigger: alpha must be in (0, 1], got {alpha!r}")
         if not (isinstance(gamma, (int, float)) and math.isfinite(gamma) and gamma > 0):
             raise ValueError(f"ControlTrigger: gamma must be a finite number > 0, got {gamma!r}")
         if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
