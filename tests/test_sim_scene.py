@@ -107,6 +107,21 @@ def test_deck_tracks_sum_of_sines_within_1_cm(make_scene):
     assert abs(s.heave_tracking_error_m) == pytest.approx(errs[-1], rel=1e-9)
 
 
+def test_deck_velocity_and_acceleration_follow_the_profile(make_scene):
+    s = make_scene(platform={"profile": "sine", "amplitude_m": 0.5, "sine_omega_rad_s": 1.0})
+    s.reset(3.0, 0.0)
+    dv, da = [], []
+    for _ in range(700):
+        s.step(0.0)
+        t = s.time_s
+        dv.append(s.deck_velocity_mps - s.profile.velocity(t))
+        da.append(s.deck_acceleration_mps2 - s.profile.acceleration(t - 0.001))  # mid-substep
+    # servo lag: 0.5 mm/s and 4 mm/s^2 seen against peaks of 0.5 m/s and 0.5 m/s^2 (1%)
+    assert np.max(np.abs(dv)) < 1e-3
+    assert np.max(np.abs(da)) < 5e-3
+    assert s.max_heave_tracking_error_m < 1e-4
+
+
 def test_h_hdot_x_agree_with_finite_differences_of_body_positions(make_scene):
     s = make_scene()
     s.reset(2.0, -0.4)
@@ -122,8 +137,9 @@ def test_h_hdot_x_agree_with_finite_differences_of_body_positions(make_scene):
     h_fd, h, hdot, x = map(np.array, (h_fd, h, hdot, x))
     np.testing.assert_allclose(h, h_fd, atol=1e-12)
     central = (h_fd[2:] - h_fd[:-2]) / 0.02
-    # semi-implicit Euler positions lag velocities by one substep: v dt_sub jerk terms ~ 1e-4;
-    # 2e-3 m/s is 0.5% of the 0.4 m/s descent
+    # semi-implicit Euler moves positions with each substep's end velocity, so the difference
+    # quotient leads hdot by about |a| dt_sub / 2 (<= 1e-3 m/s here, seen 0.9e-3); 2e-3 m/s
+    # is 0.5% of the 0.4 m/s descent
     np.testing.assert_allclose(hdot[1:-1], central, atol=2e-3)
     np.testing.assert_allclose(x, hdot / h, rtol=1e-12)
     assert np.all(x < 0)

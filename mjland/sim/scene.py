@@ -158,6 +158,13 @@ class Scene:
         self.deck_rest_surface_z_m = float(d0.site_xpos[self._deck_site, 2])
         self._deck_mass = float(m.body_subtreemass[self._deck])
         self._servo_kv = float(-m.actuator_biasprm[self._servo, 2])
+        # Feedforward mass: with the implicit(fast) integrator MuJoCo solves
+        # (M + dt kv) dv = dt f, so the force that gives the profile's acceleration is
+        # (m + dt kv) a_ref; with plain m the deck lagged by 11% of a_ref (64 kg of 564).
+        implicit = m.opt.integrator in (
+            mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        )
+        self._ff_mass = self._deck_mass + (m.opt.timestep * self._servo_kv if implicit else 0.0)
         self._foot_radius = float(m.geom_size[self._feet[0], 0])
         self._foot_pos_body = m.geom_pos[self._feet].copy()
         self._dt = float(m.opt.timestep)
@@ -218,6 +225,7 @@ class Scene:
         self._outcome = None
         self._max_track_err = 0.0
         self._fault_reason = None
+        self._deck_v_substep = vp
         self._bad0 = sum(w.number for w in self._bad_warnings)
         self.forward()
 
@@ -271,11 +279,16 @@ class Scene:
         t = d.time
         if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
             self._ref = (t, *self.profile.state(t))
+        m = self.model
         ge_callback.acquire()
         try:
-            mujoco.mj_step(self.model, d, self.n_substeps)
+            mujoco.mj_step(m, d, self.n_substeps)
         finally:
             ge_callback.release()
+        # mj_step leaves xpos/xquat/geom/site/camera poses at the start of the last substep;
+        # bring them to the integrated qpos so getters and renders match d.time.
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_camlight(m, d)
         t = d.time
         ref = (t, *self.profile.state(t))
         self._ref = ref
@@ -304,7 +317,8 @@ class Scene:
         s = d.time - t_k
         ctrl = self._ctrl
         ctrl[self._servo] = z_k + (v_k + 0.5 * a_k * s) * s - self.deck_rest_surface_z_m
-        ctrl[self._ff] = self._deck_mass * a_k + self._servo_kv * (v_k + a_k * s)
+        ctrl[self._ff] = self._ff_mass * a_k + self._servo_kv * (v_k + a_k * s)
+        self._deck_v_substep = self._qvel[self._heave_dof]  # for the deck's true acceleration
         if d.ncon and self._touchdown_time_s is None:
             self._detect_touchdown(d)
 
@@ -364,8 +378,12 @@ class Scene:
 
     @property
     def deck_acceleration_mps2(self) -> float:
-        """Vertical acceleration of the sim deck body over the last physics substep (m/s^2)."""
-        return float(self.data.qacc[self._heave_dof])
+        """Vertical acceleration of the sim deck body over the last physics substep (m/s^2).
+
+        The velocity change the integrator applied, not ``qacc``: with the implicit
+        integrator ``qacc`` omits the servo damping's implicit correction (11% here).
+        """
+        return float((self._qvel[self._heave_dof] - self._deck_v_substep) / self._dt)
 
     @property
     def deck_position(self) -> np.ndarray:
