@@ -36,9 +36,11 @@ def landing_figure(layout: dict, runs_dir: Path, path: Path) -> None:
     colours = {ic: plt.cm.tab10(i) for i, ic in enumerate(ics)}
     for col, sensor in enumerate(sensors):
         ax_x, ax_h, ax_v = axes[:, col]
-        x_ref = None
+        x_ref, deck = None, None
         for scheme, h0, v0, name in layout[sensor]:
             tr = _traj(runs_dir, name)
+            if deck is None or len(tr["t_s"]) > len(deck["t_s"]):
+                deck = tr  # the deck is the same in every run: draw it from the longest
             style = "-" if scheme == "etac" else ":"
             c = colours[(h0, v0)]
             label = f"{scheme.upper()} h0={h0:g} v0={v0:+g}"
@@ -47,7 +49,6 @@ def landing_figure(layout: dict, runs_dir: Path, path: Path) -> None:
             ax_v.plot(tr["t_s"], tr["hdot_rel_mps"], style, color=c, lw=1.2)
             if x_ref is None:
                 x_ref = load_toml(runs_dir / name / "config.toml").run.x_ref
-        deck = _traj(runs_dir, layout[sensor][0][3])
         ax_h.plot(deck["t_s"], deck["deck_z_m"], color="k", lw=1.5, label="deck")
         if x_ref is not None:
             ax_x.axhline(x_ref, color="k", ls="--", lw=1, label=f"x_ref = {x_ref:g}")
