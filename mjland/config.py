@@ -213,9 +213,28 @@ class KoopmanConfig:
 
 @dataclass(frozen=True)
 class MPCConfig:
-    """The OSQP MPC of paper eq. (MPC controller); the paper leaves these open."""
+    """The OSQP MPC of paper eq. (MPC controller); the paper leaves these open.
 
-    horizon: int = 20
+    How they were chosen: tuned on the pure-numpy 1-D plant of eq. (1)
+    (tests/plant1d.py; 35 dB, heaving deck, ground effect), then checked on
+    synthetic-sensor MuJoCo landings (20 each for b = 10 and 20, 8 for b = 15;
+    seeds 0-9; 5 m/+1 m/s, 8 m/-1 or 0 m/s). Horizon on the 1-D plant (6 decks): TTAC RMSE over the last 4 s
+    0.0078 / 0.0081 / 0.0078 for b = 10 / 15 / 20, ETAC 0.014 / 0.013 / 0.021; in
+    the sim ETAC and TTAC landed every time at b = 10 (RMSE median 0.005), while the
+    seed-3 TTAC landing crashed at b = 15 and 20 (early adaptations drove the
+    model wrong and the MPC saturated at u_min). b = 10 also costs about half the
+    OSQP time of b = 20. Weights: P = P_b = 100 (DESIGN.md section 8); R over
+    {0.01, 0.05, 0.1} (b = 20, 4 decks): TTAC 0.009 / 0.007 / 0.012, ETAC 0.012 /
+    0.025 / 0.014 (ETAC's figure swings with its event sequence); R = 0.05 kept.
+    Bounds: |u| <= 5 m/s^2 keeps the collective thrust within about 0.5 g to 1.5 g;
+    |x| <= 2 1/s is the flow range the shipped model was trained on.
+    OSQP: eps 1e-4 gives first inputs within ~1e-3 m/s^2 of a 1e-9 solution in ~20
+    iterations (1e-3 saves a quarter of the iterations but raised ETAC's control
+    events by 20%); 2 scaling passes instead of 10 halve the refactorisation that
+    each adaptation costs.
+    """
+
+    horizon: int = 10
     p_weight: float = 100.0
     p_terminal: float = 100.0
     r_weight: float = 0.05
