@@ -12,7 +12,9 @@ Order of one step at time k with measurement x_k (paper Fig. 2):
 3. adaptation trigger on ``e_k`` (ETAC; always for TTAC; never for ETC) -> maybe
    adapt, and if the update was applied write its values into the MPC in place;
 4. control trigger with the (possibly updated) model and the next stored input
-   (ETAC, ETC; TTAC always re-solves) -> maybe re-solve;
+   (ETAC, ETC; TTAC always re-solves) -> maybe re-solve (with
+   ``triggers.resolve_on_adaptation``, not in the paper, also after every applied
+   adaptation);
 5. output ``u_k``: ``U*(0|k)`` after a good solve, else the next stored input.
 
 A solver fault (non-'solved' status, non-finite data) falls back to the rest of
