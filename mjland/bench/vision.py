@@ -184,3 +184,45 @@ if __name__ == "__main__":
     import sys
 
     print(json.dumps(bench_vision(*(sys.argv[1:2] or ["lk_keyframe"]))))
+
+
+def compare_methods(figure_path=None) -> list[dict]:
+    """The docs/vision.md comparison: every method at 160x120 (+ lk_keyframe at 320x240)."""
+    from mjland.vision.flow import METHODS
+
+    rows, traces = [], {}
+    for method, (w, h) in [(m, (160, 120)) for m in METHODS] + [("lk_keyframe", (320, 240))]:
+        std = run_descent(method, width=w, height=h)
+        dis = run_descent(method, width=w, height=h, variant="disturbed")
+        s, d = summarize(std, w, h), summarize(dis, w, h)
+        rows.append({"method": method, "resolution": s["resolution"], "flow_snr_db": s["flow_snr_db"],
+                     "disturbed_snr_db": d["flow_snr_db"], "flow_ms": s["flow_ms"],
+                     "render_ms": s["render_ms"], "invalid_frames": s["invalid_frames"] + d["invalid_frames"],
+                     "ventral_error_rms": d["ventral_error_rms"]})
+        traces[f"{method} {s['resolution']}"] = dis
+    if figure_path is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+        first = next(iter(traces.values()))
+        ax[0].plot(first["t_s"], first["x_true"], "k", lw=2, label="true x")
+        for name, r in traces.items():
+            if "lk_pair" in name:
+                continue
+            ax[0].plot(r["t_s"], r["x_est"], lw=0.8, label=name)
+            ax[1].plot(r["t_s"], r["x_est"] - r["x_true"], lw=0.8, label=name)
+        ax[0].set_ylabel("x = hdot/h (1/s)")
+        ax[0].set_ylim(-0.4, -0.2)
+        ax[0].legend(fontsize=8)
+        ax[1].axhline(0.0053, color="r", ls=":", label="35 dB rms")
+        ax[1].axhline(-0.0053, color="r", ls=":")
+        ax[1].set_ylim(-0.03, 0.03)
+        ax[1].set_ylabel("error (1/s)")
+        ax[1].set_xlabel("t (s): disturbed descent 5 m -> 0.2 m")
+        ax[1].legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(figure_path, dpi=80)
+    return rows
