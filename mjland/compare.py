@@ -35,7 +35,12 @@ def _spec(sensor: str, scheme: str, dictionary: str, h0: float, v0: float, max_t
     over = {
         "run": {"scheme": scheme, "h0_m": h0, "v0_mps": v0, "max_time_s": max_time_s},
         "sensor": {"kind": sensor},
-        "koopman": {"observables": dictionary, "model_file": DICTIONARIES[dictionary]},
+        # The paper's {x, x^2} has no constant to hold eq. (1)'s additive terms: full update.
+        "koopman": {
+            "observables": dictionary,
+            "model_file": DICTIONARIES[dictionary],
+            "structure": "input_affine" if dictionary == "affine" else "full",
+        },
     }
     return RunSpec(name, over)
 

@@ -191,6 +191,13 @@ class KoopmanConfig:
     split: str = "state_first"
     # Skip an update whose window has fewer kept directions than this.
     min_rank: int = 1
+    # Which columns of [A B] adapt: "full" (the paper) or "input_affine" (eq. 1's
+    # uncertainties only: the constant observable's column and B; mjland/koopman/adapt.py).
+    structure: str = "input_affine"
+    # Projection of B's flow row after each update, as multiples of the offline B[0]
+    # (the input gain zeta*dt/h > 0: its sign is known). b_min_ratio = 0 disables it.
+    b_min_ratio: float = 0.2
+    b_max_ratio: float = 200.0  # zeta*dt/h reaches ~100 B0 at h = 0.05 m: only the sign matters
 
     def __post_init__(self):
         from mjland.koopman.observables import ALLOWED_NAMES_TEXT, make_observables
@@ -207,6 +214,16 @@ class KoopmanConfig:
         _choice("koopman", "weighting", self.weighting, ("wls", "paper"))
         _choice("koopman", "split", self.split, ("state_first", "min_norm"))
         _int("koopman", "min_rank", self.min_rank, 1)
+        _choice("koopman", "structure", self.structure, ("full", "input_affine"))
+        _nonneg("koopman", "b_min_ratio", self.b_min_ratio)
+        _positive("koopman", "b_max_ratio", self.b_max_ratio)
+        if self.b_max_ratio < self.b_min_ratio:
+            raise ConfigError("koopman.b_max_ratio: must be >= koopman.b_min_ratio")
+        if self.structure == "input_affine" and make_observables(self.observables).constant_index is None:
+            raise ConfigError(
+                f"koopman.structure: 'input_affine' needs a dictionary with a constant "
+                f"(e.g. 'affine'), got observables {self.observables!r}; use structure = 'full'"
+            )
         _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
         _in_range("koopman", "rcond", self.rcond, 0.0, 1.0)
 

@@ -264,3 +264,51 @@ def test_saturated_input_leaves_b_alone_under_state_first():
         assert _window_error(law, -5.0) < 0.01 * before
     assert changes["state_first"] == 0.0
     assert changes["min_norm"] > 1e-4
+
+
+def test_input_affine_structure_changes_only_the_constant_column_and_b():
+    """Eq. (1)'s uncertainties: an additive term and the input gain; nothing else moves."""
+    rng = np.random.default_rng(7)
+    a0, b0 = _system(rng)
+    a_true, b_true = a0.copy(), b0.copy()
+    a_true[:2, 2] += [0.03, -0.01]  # additive drift (ground effect, deck acceleration)
+    b_true[:2, 0] *= 3.0  # input gain grows (zeta / h)
+    law = WindowedAdaptation(10, 1.0, 1e-6, constant_index=2, structure="input_affine")
+    law.reset(a0, b0)
+    for _ in range(10):
+        law.observe(*_sample(rng, a_true, b_true))
+    assert law.update().applied
+    # Only two columns may differ from the offline model, and they are recovered exactly
+    # (noise-free data, a 10-sample window of 2 regressors: SVD rounding only).
+    np.testing.assert_array_equal(law.A[:, :2], a0[:, :2])
+    np.testing.assert_allclose(law.A, a_true, atol=EXACT_TOL)
+    np.testing.assert_allclose(law.B, b_true, atol=EXACT_TOL)
+
+
+def test_b_projection_keeps_the_input_gain_sign():
+    """A window whose data say B < 0 is projected back to the floor, never through zero."""
+    rng = np.random.default_rng(3)
+    a0, b0 = _system(rng)
+    b0[0, 0] = 0.003
+    b_wrong = b0.copy()
+    b_wrong[0, 0] = -0.01
+    law = WindowedAdaptation(10, 1.0, 1e-6, constant_index=2, structure="input_affine",
+                             b_bounds=(0.0006, 0.6))
+    law.reset(a0, b0)
+    for _ in range(10):
+        law.observe(*_sample(rng, a0, b_wrong))
+    assert law.update().applied
+    assert law.B[0, 0] == pytest.approx(0.0006, abs=1e-15)
+    free = WindowedAdaptation(10, 1.0, 1e-6, constant_index=2, structure="input_affine")
+    free.reset(a0, b0)
+    rng = np.random.default_rng(3)
+    _system(rng)
+    for _ in range(10):
+        free.observe(*_sample(rng, a0, b_wrong))
+    free.update()
+    assert free.B[0, 0] < 0, "without the projection the same window flips the sign"
+
+
+def test_input_affine_needs_a_constant_observable():
+    with pytest.raises(ValueError, match="constant observable"):
+        WindowedAdaptation(10, 0.9, 1e-2, constant_index=None, structure="input_affine")

@@ -64,3 +64,12 @@ def test_missing_and_corrupt_files(tmp_path):
 def test_config_is_frozen():
     with pytest.raises(AttributeError):
         Config().run.h0_m = 3.0  # type: ignore[misc]
+
+
+def test_structured_adaptation_needs_the_affine_dictionary():
+    with pytest.raises(ConfigError, match="^koopman.structure"):
+        Config().with_overrides({"koopman": {"observables": "paper", "model_file": "models/koopman_paper.npz"}})
+    c = Config().with_overrides(
+        {"koopman": {"observables": "paper", "model_file": "models/koopman_paper.npz", "structure": "full"}}
+    )
+    assert c.koopman.structure == "full"

@@ -323,6 +323,14 @@ def _abs_stats(prefix: str, values: np.ndarray, bound: float) -> dict:
     }
 
 
+def _b_bounds(kc, model: KoopmanModel) -> tuple[float, float] | None:
+    """Projection range of B's flow row, from the offline B[0] (None: disabled)."""
+    b0 = float(model.B[0, 0])
+    if kc.b_min_ratio == 0.0 or b0 <= 0.0:
+        return None
+    return (kc.b_min_ratio * b0, kc.b_max_ratio * b0)
+
+
 def make_controller(config, model: KoopmanModel) -> Scheme:
     """The scheme ``config.run.scheme`` names, built from ``config.mpc``, ``.triggers``, ``.koopman``."""
     scheme = config.run.scheme
@@ -346,6 +354,8 @@ def make_controller(config, model: KoopmanModel) -> Scheme:
             weighting=kc.weighting,
             split=kc.split,
             min_rank=kc.min_rank,
+            structure=kc.structure,
+            b_bounds=_b_bounds(kc, model),
         )
     if scheme == "etac":
         adaptation_trigger = AdaptationTrigger(trig.sigma, trig.beta)

@@ -25,6 +25,16 @@ Choices made here, and why:
   then moves B by the input's magnitude: on the MuJoCo landing it flipped B's sign
   under u = -5 and crashed 4 of 12 affine TTAC landings; state-first landed 12/12.
 - The constant observable (if any) keeps its row ``e_i`` of A and 0 of B.
+- ``structure="input_affine"`` fits only the columns through which eq. (1)'s
+  uncertainties enter: the constant observable's column of A (the additive
+  ``(zeta-1) g/h - a_p/h``) and B (the input gain ``zeta/h``). Near the reference
+  the lifted states ``x, x^2, 1`` of a window are nearly collinear, and the full
+  update (``"full"``, the paper's) then trades A's entries against each other: in
+  the MuJoCo landing with a 20 ms sensor delay it drove ``A[0,0]`` to 0.59 and B
+  negative and crashed; the structured fit keeps the paper's law on two regressors.
+- ``b_bounds`` projects B's flow row (row 0, ``C = e_0``) into ``[lo, hi]`` after an
+  update (a projection operator, as in adaptive control): the sign of the input
+  gain is known (more thrust raises x), and a window cannot be allowed to flip it.
 """
 
 from __future__ import annotations
@@ -35,6 +45,7 @@ import numpy as np
 
 WEIGHTINGS = ("wls", "paper")
 SPLITS = ("state_first", "min_norm")
+STRUCTURES = ("full", "input_affine")
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +73,8 @@ class WindowedAdaptation:
         weighting: str = "wls",
         split: str = "state_first",
         min_rank: int = 1,
+        structure: str = "full",
+        b_bounds: tuple[float, float] | None = None,
     ):
         if isinstance(window, bool) or not isinstance(window, int) or window < 1:
             raise ValueError(f"adaptation window: must be an integer >= 1, got {window!r}")
@@ -75,6 +88,14 @@ class WindowedAdaptation:
             raise ValueError(f"adaptation split: got {split!r}; allowed: {', '.join(SPLITS)}")
         if isinstance(min_rank, bool) or not isinstance(min_rank, int) or min_rank < 1:
             raise ValueError(f"adaptation min_rank: must be an integer >= 1, got {min_rank!r}")
+        if structure not in STRUCTURES:
+            raise ValueError(f"adaptation structure: got {structure!r}; allowed: {', '.join(STRUCTURES)}")
+        if structure == "input_affine" and constant_index is None:
+            raise ValueError("adaptation structure 'input_affine' needs a constant observable (e.g. 'affine')")
+        if b_bounds is not None and not (len(b_bounds) == 2 and b_bounds[0] <= b_bounds[1]):
+            raise ValueError(f"adaptation b_bounds: expected (lo, hi) with lo <= hi, got {b_bounds!r}")
+        self.structure = structure
+        self.b_bounds = None if b_bounds is None else (float(b_bounds[0]), float(b_bounds[1]))
         self.window = window
         self.forgetting = float(forgetting)
         self.rcond = float(rcond)
@@ -182,19 +203,26 @@ class WindowedAdaptation:
         errors *= weights
         if self.weighting == "wls":
             regressors = regressors * weights
+        # Columns of [dA dB] this update may change (all, or eq. (1)'s: constant and input).
+        cols = np.arange(q + 1) if self.structure == "full" else np.array([self.constant_index, q])
         try:
             if self.split == "min_norm":
-                correction, rank = _min_norm(errors, regressors, self.rcond)
+                fitted, rank = _min_norm(errors, regressors[cols], self.rcond)
             else:
-                correction, rank = _state_first(errors, regressors, self.rcond)
+                fitted, rank = _state_first(errors, regressors[cols], self.rcond)
         except np.linalg.LinAlgError as exc:
             return skip(f"skipped: SVD of the window did not converge ({exc})")
+        correction = np.zeros((q, q + 1))
+        correction[:, cols] = fitted
         if rank == 0:
             return skip("skipped: the window's regressors are all zero (rank 0)")
         if rank < self.min_rank:
             return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
         if not np.all(np.isfinite(correction)):
             return skip("skipped: the correction is not finite", rank)
+        if self.b_bounds is not None:  # project B's flow row into its physical range
+            b0 = self._B[0, 0] + correction[0, q]
+            correction[0, q] = min(max(b0, self.b_bounds[0]), self.b_bounds[1]) - self._B[0, 0]
         d_a = correction[:, :q]
         d_b = correction[:, q:]
         self._A += d_a
@@ -223,24 +251,25 @@ def _state_first(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tu
     min-norm split that moves B by the input's magnitude.
     """
     q = errors.shape[0]
-    z = regressors[:q]
-    u = regressors[q]
+    p = regressors.shape[0] - 1  # state regressors (all q, or a subset); the input is last
+    z = regressors[:p]
+    u = regressors[p]
     u_z, s_z, vt_z = np.linalg.svd(z, full_matrices=False)
     scale = max(float(s_z[0]) if s_z.size else 0.0, float(np.linalg.norm(u)))
     if not scale > 0.0:
-        return np.zeros((q, q + 1)), 0
+        return np.zeros((q, p + 1)), 0
     rank_z = int(np.count_nonzero(s_z > rcond * scale))
     v_r = vt_z[:rank_z]  # (r, n): orthonormal basis of the kept row space of Z
     u_perp = u - (u @ v_r.T) @ v_r
     norm_perp = float(np.linalg.norm(u_perp))
-    correction = np.zeros((q, q + 1))
+    correction = np.zeros((q, p + 1))
     rank = rank_z
     if norm_perp > rcond * scale:
-        correction[:, q] = errors @ u_perp / norm_perp**2
+        correction[:, p] = errors @ u_perp / norm_perp**2
         rank += 1
-    residual = errors - np.outer(correction[:, q], u)
-    correction[:, :q] = (residual @ v_r.T / s_z[:rank_z]) @ u_z[:, :rank_z].T
+    residual = errors - np.outer(correction[:, p], u)
+    correction[:, :p] = (residual @ v_r.T / s_z[:rank_z]) @ u_z[:, :rank_z].T
     return correction, rank
 
 
-__all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS", "SPLITS"]
+__all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS", "SPLITS", "STRUCTURES"]
