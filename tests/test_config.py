@@ -68,7 +68,9 @@ def test_config_is_frozen():
 
 def test_structured_adaptation_needs_the_affine_dictionary():
     with pytest.raises(ConfigError, match="^koopman.structure"):
-        Config().with_overrides({"koopman": {"observables": "paper", "model_file": "models/koopman_paper.npz"}})
+        Config().with_overrides(
+            {"koopman": {"observables": "paper", "model_file": "models/koopman_paper.npz"}}
+        )
     c = Config().with_overrides(
         {"koopman": {"observables": "paper", "model_file": "models/koopman_paper.npz", "structure": "full"}}
     )

@@ -47,7 +47,8 @@ def test_synthetic_etac_paper_defaults_lands_softly(paper_landing):
 
 def test_run_folder_is_complete_and_the_recording_verifies(paper_landing):
     out = paper_landing.out_dir
-    assert {"metrics.json", "config.toml", "recording.rrd", "trajectory.npz"} <= {p.name for p in out.iterdir()}
+    files = {p.name for p in out.iterdir()}
+    assert {"metrics.json", "config.toml", "recording.rrd", "trajectory.npz"} <= files
     assert json.loads((out / "metrics.json").read_text()) == paper_landing.metrics
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
     _verify(out / "recording.rrd")

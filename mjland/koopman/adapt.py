@@ -91,7 +91,7 @@ class WindowedAdaptation:
         if structure not in STRUCTURES:
             raise ValueError(f"adaptation structure: got {structure!r}; allowed: {', '.join(STRUCTURES)}")
         if structure == "input_affine" and constant_index is None:
-            raise ValueError("adaptation structure 'input_affine' needs a constant observable (e.g. 'affine')")
+            raise ValueError("adaptation structure 'input_affine' needs a constant observable ('affine')")
         if b_bounds is not None and not (len(b_bounds) == 2 and b_bounds[0] <= b_bounds[1]):
             raise ValueError(f"adaptation b_bounds: expected (lo, hi) with lo <= hi, got {b_bounds!r}")
         self.structure = structure
