@@ -252,6 +252,8 @@ class MPCConfig:
     """
 
     horizon: int = 10
+    # Input-rate weight R_d on (u_k - u_{k-1})^2 (u_{-1}: the applied input); 0 = the paper's cost.
+    rate_weight: float = 0.0
     p_weight: float = 100.0
     p_terminal: float = 100.0
     r_weight: float = 0.05
@@ -267,6 +269,7 @@ class MPCConfig:
 
     def __post_init__(self):
         _int("mpc", "horizon", self.horizon, 1)
+        _nonneg("mpc", "rate_weight", self.rate_weight)
         _positive("mpc", "osqp_eps_abs", self.osqp_eps_abs)
         _nonneg("mpc", "osqp_eps_rel", self.osqp_eps_rel)
         _int("mpc", "osqp_max_iter", self.osqp_max_iter, 1)

@@ -114,6 +114,7 @@ class KoopmanMPC:
         x_ref: float,
         constant_index: int | None = None,
         settings: OSQPSettings | None = None,
+        rate_weight: float = 0.0,
     ):
         A, B, C = _check_model(A, B, C)
         if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
@@ -122,6 +123,9 @@ class KoopmanMPC:
             raise ValueError("mpc bounds: need u_min < u_max and x_min < x_max")
         if min(p_weight, p_terminal) < 0 or not r_weight > 0:
             raise ValueError("mpc weights: need p_weight, p_terminal >= 0 and r_weight > 0")
+        if not (math.isfinite(rate_weight) and rate_weight >= 0):
+            raise ValueError(f"mpc.rate_weight: must be a finite number >= 0, got {rate_weight!r}")
+        self.rate_weight = float(rate_weight)
         q = A.shape[0]
         if constant_index is not None and not 0 <= constant_index < q:
             raise ValueError(f"KoopmanMPC: constant_index {constant_index} outside 0..{q - 1}")
@@ -193,6 +197,7 @@ class KoopmanMPC:
             x_max=mpc.x_max,
             x_ref=x_ref,
             constant_index=constant_index,
+            rate_weight=mpc.rate_weight,
             settings=OSQPSettings(
                 eps_abs=mpc.osqp_eps_abs,
                 eps_rel=mpc.osqp_eps_rel,
@@ -230,10 +235,18 @@ class KoopmanMPC:
                         rows.append(base + a_i)
                         cols.append(base + a_j)
                         vals.append(weight * self._c_free[a_i] * self._c_free[a_j])
+        r_d = self.rate_weight
         for k in range(self.horizon):
+            # R u_k^2, plus R_d (u_k - u_{k-1})^2 with u_{-1} the applied input (in f).
+            # u_k is in the rate terms k (with u_{k-1}) and k + 1 (with u_{k+1}, if any).
+            n_rate = 1 + (k + 1 < self.horizon)
             rows.append(self._ui(k))
             cols.append(self._ui(k))
-            vals.append(r_w)
+            vals.append(r_w + r_d * n_rate)
+            if r_d > 0.0 and k + 1 < self.horizon:
+                rows.append(self._ui(k))
+                cols.append(self._ui(k + 1))
+                vals.append(-r_d)
         hessian = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_var, self.n_var))
         hessian.sort_indices()
         return hessian
@@ -369,8 +382,11 @@ class KoopmanMPC:
         self.A[...] = A
         self.B[...] = B
 
-    def solve(self, z0: np.ndarray, shift: int = 1) -> MPCSolution:
+    def solve(self, z0: np.ndarray, shift: int = 1, u_prev: float = 0.0) -> MPCSolution:
         """Solve from lifted state z0; warm start = last good solution shifted by ``shift`` steps.
+
+        ``u_prev`` is the input applied at the previous step: with ``rate_weight > 0``
+        the cost has ``R_d (u_0 - u_prev)^2``, and it enters only the vector ``f``.
 
         Never raises on solver trouble: any non-'solved' status, a non-finite z0 or a
         non-finite solution gives ``ok=False`` with the status in words.
@@ -385,7 +401,11 @@ class KoopmanMPC:
             if self._model_dirty:
                 self._osqp.update_matrix_values(self._a_data)
                 self._model_dirty = False
-            self._osqp.update_bounds(self._l, self._u)
+            if self.rate_weight > 0.0:
+                self._f[self._ui(0)] = -self.rate_weight * float(u_prev)
+                self._osqp.update_bounds(self._l, self._u, self._f)
+            else:
+                self._osqp.update_bounds(self._l, self._u)
             if self._last_w is not None:
                 s = int(min(max(shift, 0), b))
                 perm_w, perm_y = self._shift_index[s]
@@ -458,12 +478,14 @@ class _Solver:
         """True when the extension object is called directly."""
         return self.raw is not None
 
-    def update_bounds(self, l: np.ndarray, u: np.ndarray) -> None:  # noqa: E741
-        """New constraint bounds (finite: the MPC's bounds are validated finite)."""
+    def update_bounds(self, l: np.ndarray, u: np.ndarray, q: np.ndarray | None = None) -> None:  # noqa: E741
+        """New constraint bounds (finite: the MPC's bounds are validated finite), maybe a new q."""
         if self.raw is not None:
-            self.raw.update_data_vec(q=None, l=l, u=u)
-        else:
+            self.raw.update_data_vec(q=q, l=l, u=u)
+        elif q is None:
             self.public.update(l=l, u=u)
+        else:
+            self.public.update(q=q, l=l, u=u)
 
     def update_matrix_values(self, a_data: np.ndarray) -> None:
         """New values of the constraint matrix at its existing nonzeros."""
