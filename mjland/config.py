@@ -389,16 +389,20 @@ def from_dict(data: dict[str, Any]) -> Config:
     return Config(**kwargs)
 
 
-def load_toml(path: str | Path) -> Config:
-    """Read a scenario TOML file (sections as in ``Config``); missing keys take defaults."""
+def read_toml(path: str | Path, error: type[ConfigError] = ConfigError) -> dict:
+    """The tables of a TOML file; ``error`` (one line, field ``config``) if missing or invalid."""
     p = Path(path)
     if not p.is_file():
-        raise ConfigError(f"config: file not found: {p}")
+        raise error(f"config: file not found: {p}")
     try:
-        data = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"config: {p} is not valid TOML ({exc})") from None
-    return from_dict(data)
+        raise error(f"config: {p} is not valid TOML ({exc})") from None
+
+
+def load_toml(path: str | Path) -> Config:
+    """Read a scenario TOML file (sections as in ``Config``); missing keys take defaults."""
+    return from_dict(read_toml(path))
 
 
 def dump_toml(config: Config) -> str:
@@ -432,6 +436,7 @@ __all__ = [
     "RunConfig",
     "from_dict",
     "load_toml",
+    "read_toml",
     "dump_toml",
     "resolve_path",
     "replace",

@@ -23,14 +23,13 @@ Distributions: ``{uniform = [lo, hi]}``, ``{integers = [lo, hi]}`` (hi exclusive
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mjland.config import Config, ConfigError
+from mjland.config import Config, ConfigError, read_toml
 
 #: Drawable quantities and the config key each sets.
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -125,15 +124,7 @@ class SweepSpec:
 
 def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | None = None) -> SweepSpec:
     """Read a sweep file (or use the defaults); ``n``/``seed`` from the CLI take precedence."""
-    data: dict = {}
-    if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise SweepError(f"config: file not found: {p}")
-        try:
-            data = tomllib.loads(p.read_text())
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise SweepError(f"config: {p} is not valid TOML ({exc})") from None
+    data = read_toml(path, SweepError) if path is not None else {}
     unknown = set(data) - {"sweep", "base", "vary"}
     if unknown:
         raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary")
