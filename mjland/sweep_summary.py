@@ -107,7 +107,8 @@ def write_summary(rows: list[dict], out: Path) -> None:
             ax.set_xlabel(label)
     axes[0].axvline(SOFT_TOUCHDOWN_MPS, color="r", ls="--", label="soft limit")
     for ax in axes:
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle(f"Sweep of {len(rows)} landings")
     fig.tight_layout()

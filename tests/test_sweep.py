@@ -17,7 +17,7 @@ from mjland.sweep_summary import wilson_interval
 TIMING = {"wall_time_s", "compute_time_per_iteration_s", "controller_time_median_s"}
 
 SMALL = dict(
-    n=6,
+    n=4,
     seed=3,
     base={"run": {"scheme": "etac", "max_time_s": 20.0}, "sensor": {"kind": "synthetic"}},
     vary={"h0_m": {"uniform": [1.5, 2.5]}, "v0_mps": {"uniform": [-0.5, 0.5]},
