@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +59,12 @@ class Trajectory:
         return {name: self[name] for name in COLUMNS}
 
     def save(self, path: str | Path) -> None:
-        """Write the columns as ``.npz`` (readable with ``np.load(allow_pickle=False)``)."""
-        np.savez_compressed(path, **self.as_dict())
+        """Write the columns as ``.npz`` atomically (readable with ``np.load(allow_pickle=False)``)."""
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.tmp")
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, **self.as_dict())
+        os.replace(tmp, path)
 
 
 def load_trajectory(path: str | Path) -> dict[str, np.ndarray]:
