@@ -198,6 +198,9 @@ class KoopmanConfig:
     # (the input gain zeta*dt/h > 0: its sign is known). b_min_ratio = 0 disables it.
     b_min_ratio: float = 0.2
     b_max_ratio: float = 200.0  # zeta*dt/h reaches ~100 B0 at h = 0.05 m: only the sign matters
+    # "adapt" (the paper: B from the law) or "flow_integral" (not in the paper: B = B_offline
+    # exp(-sum x dt), h_k/h_0 from the flow history; needs structure = "constant").
+    b_schedule: str = "adapt"
 
     def __post_init__(self):
         from mjland.koopman.observables import ALLOWED_NAMES_TEXT, make_observables
@@ -214,14 +217,20 @@ class KoopmanConfig:
         _choice("koopman", "weighting", self.weighting, ("wls", "paper"))
         _choice("koopman", "split", self.split, ("state_first", "min_norm"))
         _int("koopman", "min_rank", self.min_rank, 1)
-        _choice("koopman", "structure", self.structure, ("full", "input_affine"))
+        _choice("koopman", "structure", self.structure, ("full", "input_affine", "constant"))
+        _choice("koopman", "b_schedule", self.b_schedule, ("adapt", "flow_integral"))
+        if self.b_schedule == "flow_integral" and self.structure != "constant":
+            raise ConfigError(
+                "koopman.b_schedule: 'flow_integral' sets B from the flow history, so the law "
+                f"must adapt only the constant column: use structure = 'constant', got {self.structure!r}"
+            )
         _nonneg("koopman", "b_min_ratio", self.b_min_ratio)
         _positive("koopman", "b_max_ratio", self.b_max_ratio)
         if self.b_max_ratio < self.b_min_ratio:
             raise ConfigError("koopman.b_max_ratio: must be >= koopman.b_min_ratio")
-        if self.structure == "input_affine" and make_observables(self.observables).constant_index is None:
+        if self.structure != "full" and make_observables(self.observables).constant_index is None:
             raise ConfigError(
-                f"koopman.structure: 'input_affine' needs a dictionary with a constant "
+                f"koopman.structure: {self.structure!r} needs a dictionary with a constant "
                 f"(e.g. 'affine'), got observables {self.observables!r}; use structure = 'full'"
             )
         _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
@@ -254,6 +263,10 @@ class MPCConfig:
     horizon: int = 10
     # Input-rate weight R_d on (u_k - u_{k-1})^2 (u_{-1}: the applied input); 0 = the paper's cost.
     rate_weight: float = 0.0
+    # R (and R_d) times (C B / C B_offline)^2 ("input_gain") or constant ("none", the paper's).
+    r_scaling: str = "none"
+    # Input cost R u^2 ("zero", the paper's) or R (u - u_ss)^2, u_ss the model's steady input.
+    input_reference: str = "zero"
     p_weight: float = 100.0
     p_terminal: float = 100.0
     r_weight: float = 0.05
@@ -270,6 +283,8 @@ class MPCConfig:
     def __post_init__(self):
         _int("mpc", "horizon", self.horizon, 1)
         _nonneg("mpc", "rate_weight", self.rate_weight)
+        _choice("mpc", "r_scaling", self.r_scaling, ("none", "input_gain"))
+        _choice("mpc", "input_reference", self.input_reference, ("zero", "steady"))
         _positive("mpc", "osqp_eps_abs", self.osqp_eps_abs)
         _nonneg("mpc", "osqp_eps_rel", self.osqp_eps_rel)
         _int("mpc", "osqp_max_iter", self.osqp_max_iter, 1)

@@ -312,3 +312,21 @@ def test_b_projection_keeps_the_input_gain_sign():
 def test_input_affine_needs_a_constant_observable():
     with pytest.raises(ValueError, match="constant observable"):
         WindowedAdaptation(10, 0.9, 1e-2, constant_index=None, structure="input_affine")
+
+
+def test_constant_structure_fits_only_the_constant_column_under_a_given_b():
+    """structure 'constant' with B set from outside (flow-integral schedule): only a_c moves."""
+    rng = np.random.default_rng(11)
+    a0, b0 = _system(rng)
+    a_true, b_true = a0.copy(), 2.5 * b0
+    a_true[:2, 2] += [0.02, -0.005]
+    law = WindowedAdaptation(10, 1.0, 1e-6, constant_index=2, structure="constant",
+                             b_bounds=(1e-6, 1e-5))  # the projection must not touch a given B
+    law.reset(a0, b0)
+    law.set_input_gain(b_true)
+    for _ in range(10):
+        law.observe(*_sample(rng, a_true, b_true))
+    assert law.update().applied
+    np.testing.assert_array_equal(law.A[:, :2], a0[:, :2])
+    np.testing.assert_array_equal(law.B, b_true)
+    np.testing.assert_allclose(law.A, a_true, atol=EXACT_TOL)

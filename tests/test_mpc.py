@@ -221,3 +221,66 @@ def test_control_modules_import_neither_mujoco_nor_rerun():
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def closed_form_general(a, b, c, z0, x_ref, horizon, p_weight, p_terminal, r_weight, rate_weight, u_ss, u_prev):
+    """Unconstrained optimum of sum P e^2 + R (u - u_ss)^2 + R_d (u_k - u_{k-1})^2 by batch least squares."""
+    _, phi, gamma = closed_form_inputs(a, b, c, z0, x_ref, horizon, p_weight, p_terminal, r_weight)
+    w = np.full(horizon, p_weight)
+    w[-1] = p_terminal
+    d = np.eye(horizon) - np.eye(horizon, k=-1)  # (D U)_k = u_k - u_{k-1}, u_{-1} = u_prev
+    e0 = np.zeros(horizon)
+    e0[0] = u_prev
+    lhs = gamma.T @ (w[:, None] * gamma) + r_weight * np.eye(horizon) + rate_weight * d.T @ d
+    rhs = gamma.T @ (w * (x_ref - phi @ z0)) + r_weight * u_ss + rate_weight * d.T @ e0
+    return np.linalg.solve(lhs, rhs)
+
+
+@pytest.mark.parametrize("rate_weight", [0.0, 2.0])
+def test_steady_input_reference_and_input_gain_scaling_equal_batch_least_squares(rate_weight):
+    """R (u - u_ss)^2 with R, R_d scaled by (C B / C B_0)^2 after an update: the closed form."""
+    a, b, c, ci = affine_model()
+    z_ref = lift(-0.3, ci)
+    mpc = KoopmanMPC(a, b, c, horizon=12, x_ref=-0.3, constant_index=ci, settings=ACCURATE,
+                     rate_weight=rate_weight, r_scaling="input_gain", input_reference="steady",
+                     z_ref=z_ref, **WEIGHTS, **WIDE)
+    a2, b2 = a.copy(), 3.0 * b  # the input gain tripled (h a third), a new drift
+    a2[0, 2] = -0.004
+    mpc.update_model(a2, b2)
+    scale = 9.0
+    u_ss = (-0.3 - (c @ a2 @ z_ref).item()) / (c @ b2).item()
+    assert mpc.input_cost_scale == pytest.approx(scale)
+    assert mpc.steady_input == pytest.approx(u_ss)
+    z0 = lift(-0.5, ci)
+    sol = mpc.solve(z0, u_prev=0.7)
+    u_star = closed_form_general(a2, b2, c, z0, -0.3, 12, WEIGHTS["p_weight"], WEIGHTS["p_terminal"],
+                                 scale * WEIGHTS["r_weight"], scale * rate_weight, u_ss, 0.7)
+    assert sol.ok, sol.status
+    np.testing.assert_allclose(sol.u, u_star, atol=TOL_CLOSED_FORM)
+
+
+def test_steady_input_holds_the_reference_under_heavy_input_cost():
+    """With R (u - u_ss)^2 a large R no longer pulls u to hover: at x = x_ref the plan holds x_ref."""
+    a, b, c, ci = affine_model()
+    z_ref = lift(-0.3, ci)
+    heavy = dict(WEIGHTS, r_weight=1e3)
+    paper = KoopmanMPC(a, b, c, horizon=12, x_ref=-0.3, constant_index=ci, settings=ACCURATE, **heavy, **WIDE)
+    steady = KoopmanMPC(a, b, c, horizon=12, x_ref=-0.3, constant_index=ci, settings=ACCURATE,
+                        input_reference="steady", z_ref=z_ref, **heavy, **WIDE)
+    u_ss = (-0.3 - (c @ a @ z_ref).item()) / (c @ b).item()
+    assert abs(u_ss) > 0.5  # the model needs a clearly non-zero input to hold x_ref
+    assert abs(paper.solve(z_ref).first_input) < 0.1 * abs(u_ss)
+    # z_ref is not a fixed point of this made-up lifted model (its x^2 row moves), so x holds
+    # exactly for one step only; the paper's cost lets x leave at once (B u_ss ~ 2.4e-3).
+    sol = steady.solve(z_ref)
+    assert sol.first_input == pytest.approx(u_ss, abs=1e-4)
+    assert abs(sol.x_predicted[1] - (-0.3)) < 1e-6
+    assert abs(paper.solve(z_ref).x_predicted[1] - (-0.3)) > 2e-3
+
+
+def test_new_cost_options_are_validated():
+    a, b, c, ci = affine_model()
+    with pytest.raises(ValueError, match="r_scaling"):
+        KoopmanMPC(a, b, c, horizon=5, x_ref=-0.3, constant_index=ci, r_scaling="h", **WEIGHTS, **WIDE)
+    with pytest.raises(ValueError, match="z_ref"):
+        KoopmanMPC(a, b, c, horizon=5, x_ref=-0.3, constant_index=ci, input_reference="steady", **WEIGHTS, **WIDE)

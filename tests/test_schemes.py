@@ -204,3 +204,26 @@ def test_make_controller_builds_each_scheme(model):
         assert (controller.adaptation_trigger is None) == (scheme != "etac")
         assert controller.mpc.horizon == Config().mpc.horizon
         assert controller.mpc.constant_index == 2  # the affine dictionary's 1
+
+
+def test_flow_integral_schedule_scales_b_by_the_height_ratio(model):
+    """B_k = B_offline exp(-sum x dt): after n steps at constant x, h_k/h_0 = exp(n x dt)."""
+    cfg = config_for("etac", koopman={"b_schedule": "flow_integral", "structure": "constant"})
+    ctl = make_controller(cfg, model)
+    dt = cfg.scene.control_dt_s
+    for _ in range(200):
+        ctl.step(-0.3)
+    expected = np.asarray(model.B) * math.exp(0.3 * 200 * dt)
+    np.testing.assert_allclose(ctl.B, expected, rtol=1e-12)
+    np.testing.assert_allclose(ctl.mpc.B, expected, rtol=1e-12)
+    ctl.step(float("nan"))  # an invalid measurement leaves the integral alone
+    np.testing.assert_allclose(ctl.B, expected, rtol=1e-12)
+    ctl.reset()
+    np.testing.assert_array_equal(ctl.B, np.asarray(model.B))
+
+
+def test_flow_integral_schedule_needs_the_constant_structure():
+    from mjland.config import ConfigError
+
+    with pytest.raises(ConfigError, match="b_schedule"):
+        Config().with_overrides({"koopman": {"b_schedule": "flow_integral"}})

@@ -40,6 +40,13 @@ import osqp
 import scipy.sparse as sp
 
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
+# How R (and R_d) scale with the model (``r_scaling``): "none" (the paper's constant R), or
+# "input_gain": R (C B / C B_0)^2, i.e. a constant weight on the flow rate B u the input
+# causes, so the closed loop's flow bandwidth does not grow as 1/h during the descent.
+R_SCALINGS = ("none", "input_gain")
+# What the input cost is relative to (``input_reference``): "zero" (the paper's R u^2, hover)
+# or "steady": R (u - u_ss)^2 with u_ss the model's input that holds x at x_ref.
+INPUT_REFERENCES = ("zero", "steady")
 
 
 @dataclass(frozen=True)
@@ -115,8 +122,26 @@ class KoopmanMPC:
         constant_index: int | None = None,
         settings: OSQPSettings | None = None,
         rate_weight: float = 0.0,
+        r_scaling: str = "none",
+        input_reference: str = "zero",
+        z_ref: np.ndarray | None = None,
     ):
         A, B, C = _check_model(A, B, C)
+        if r_scaling not in R_SCALINGS:
+            raise ValueError(f"mpc.r_scaling: got {r_scaling!r}; allowed: {', '.join(R_SCALINGS)}")
+        if input_reference not in INPUT_REFERENCES:
+            raise ValueError(
+                f"mpc.input_reference: got {input_reference!r}; allowed: {', '.join(INPUT_REFERENCES)}"
+            )
+        if input_reference == "steady" and (z_ref is None or np.shape(z_ref) != (A.shape[0],)):
+            raise ValueError("mpc.input_reference 'steady' needs the lifted reference z_ref, shape (q,)")
+        self.r_scaling = r_scaling
+        self.input_reference = input_reference
+        self._z_ref = None if z_ref is None else np.asarray(z_ref, dtype=float).copy()
+        # The output's input gain C B of the model the MPC is built with: R's unit scale.
+        self._b_nominal = float(C.reshape(-1) @ np.asarray(B, dtype=float).reshape(-1))
+        if r_scaling == "input_gain" and not self._b_nominal > 0.0:
+            raise ValueError("mpc.r_scaling 'input_gain' needs an initial model with C B > 0")
         if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
             raise ValueError(f"mpc.horizon: must be an integer >= 1, got {horizon!r}")
         if not (u_min < u_max and x_min < x_max):
@@ -155,9 +180,14 @@ class KoopmanMPC:
         self._write_model_values(A, B)
         a_mat.data[:] = self._a_data
         self._set_first_row_bounds(np.zeros(self.q_free))
+        self._r_scale, self._u_ss = self._input_cost_terms(A, B)
         hessian = self._hessian()
         self._p_data = hessian.data.copy()
+        self._p_input_pos, self._p_input_unit = self._input_hessian_entries(hessian)
+        self._p_data[self._p_input_pos] = self._p_input_unit * self._r_scale
+        hessian.data[:] = self._p_data
         self._f = self._gradient()
+        self._write_input_gradient()
         self._osqp = _Solver(
             hessian,
             self._f,
@@ -169,6 +199,7 @@ class KoopmanMPC:
         )
         self._shift_index = self._build_shift_index()
         self._model_dirty = False
+        self._cost_dirty = False
         self._last_w: np.ndarray | None = None
         self._last_y: np.ndarray | None = None
 
@@ -181,6 +212,7 @@ class KoopmanMPC:
         C: np.ndarray,  # noqa: N803
         x_ref: float,
         constant_index: int | None = None,
+        z_ref: np.ndarray | None = None,
     ) -> KoopmanMPC:
         """Build from ``mjland.config.MPCConfig`` (weights, bounds, OSQP tolerances)."""
         return cls(
@@ -198,6 +230,9 @@ class KoopmanMPC:
             x_ref=x_ref,
             constant_index=constant_index,
             rate_weight=mpc.rate_weight,
+            r_scaling=mpc.r_scaling,
+            input_reference=mpc.input_reference,
+            z_ref=z_ref,
             settings=OSQPSettings(
                 eps_abs=mpc.osqp_eps_abs,
                 eps_rel=mpc.osqp_eps_rel,
@@ -250,6 +285,48 @@ class KoopmanMPC:
         hessian = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_var, self.n_var))
         hessian.sort_indices()
         return hessian
+
+    def _input_cost_terms(self, A, B) -> tuple[float, float]:  # noqa: N803
+        """``(scale of R and R_d, u_ss)`` for a model, per ``r_scaling`` and ``input_reference``."""
+        c = self.C[0]
+        cb = float(c @ B[:, 0])
+        scale = 1.0
+        if self.r_scaling == "input_gain":
+            # Only the magnitude of the gain matters; a vanishing one keeps a small floor.
+            scale = max(abs(cb), 1e-3 * self._b_nominal) ** 2 / self._b_nominal**2
+        u_ss = 0.0
+        if self.input_reference == "steady" and abs(cb) > 1e-12:
+            u_min, u_max = self._bounds[0], self._bounds[1]
+            u_ss = (self.x_ref - float(c @ (A @ self._z_ref))) / cb
+            u_ss = min(max(u_ss, u_min), u_max)
+        return scale, u_ss
+
+    def _input_hessian_entries(self, hessian) -> tuple[np.ndarray, np.ndarray]:
+        """Positions in ``hessian.data`` of the input block and their unscaled values."""
+        pos = []
+        for k in range(self.horizon):
+            col = self._ui(k)
+            start, end = hessian.indptr[col], hessian.indptr[col + 1]
+            for idx in range(start, end):
+                if hessian.indices[idx] >= self._ui(0):
+                    pos.append(idx)
+        pos = np.asarray(pos, dtype=int)
+        return pos, hessian.data[pos].copy()
+
+    def _write_input_gradient(self) -> None:
+        """``-R s u_ss`` on every input (the linear part of ``R s (u - u_ss)^2``)."""
+        r_w = self._weights[2]
+        self._f[self._ui(0) : self._ui(0) + self.horizon] = -r_w * self._r_scale * self._u_ss
+
+    @property
+    def input_cost_scale(self) -> float:
+        """The factor on R and R_d now (1 with ``r_scaling = 'none'``)."""
+        return self._r_scale
+
+    @property
+    def steady_input(self) -> float:
+        """``u_ss`` the input cost is relative to now (0 with ``input_reference = 'zero'``)."""
+        return self._u_ss
 
     def _gradient(self) -> np.ndarray:
         """``-P (x_ref - c_const) C_f'`` per stage: the linear part of half the paper's cost."""
@@ -381,6 +458,11 @@ class KoopmanMPC:
         self._model_dirty = True
         self.A[...] = A
         self.B[...] = B
+        if self.r_scaling != "none" or self.input_reference != "zero":
+            self._r_scale, self._u_ss = self._input_cost_terms(self.A, self.B)
+            self._p_data[self._p_input_pos] = self._p_input_unit * self._r_scale
+            self._write_input_gradient()
+            self._cost_dirty = True
 
     def solve(self, z0: np.ndarray, shift: int = 1, u_prev: float = 0.0) -> MPCSolution:
         """Solve from lifted state z0; warm start = last good solution shifted by ``shift`` steps.
@@ -399,11 +481,14 @@ class KoopmanMPC:
         self._set_first_row_bounds(self._a_ff @ zf0)
         try:
             if self._model_dirty:
-                self._osqp.update_matrix_values(self._a_data)
+                p_data = self._p_data if self._cost_dirty else None
+                self._osqp.update_matrix_values(self._a_data, p_data)
                 self._model_dirty = False
-            if self.rate_weight > 0.0:
-                self._f[self._ui(0)] = -self.rate_weight * float(u_prev)
+            if self.rate_weight > 0.0 or self._cost_dirty:
+                r_w, s_r = self._weights[2], self._r_scale
+                self._f[self._ui(0)] = -r_w * s_r * self._u_ss - self.rate_weight * s_r * float(u_prev)
                 self._osqp.update_bounds(self._l, self._u, self._f)
+                self._cost_dirty = False
             else:
                 self._osqp.update_bounds(self._l, self._u)
             if self._last_w is not None:
@@ -487,12 +572,14 @@ class _Solver:
         else:
             self.public.update(q=q, l=l, u=u)
 
-    def update_matrix_values(self, a_data: np.ndarray) -> None:
-        """New values of the constraint matrix at its existing nonzeros."""
+    def update_matrix_values(self, a_data: np.ndarray, p_data: np.ndarray | None = None) -> None:
+        """New values of the constraint matrix (and maybe of P) at their existing nonzeros."""
         if self.raw is not None:
-            self.raw.update_data_mat(P_x=None, P_i=None, A_x=a_data, A_i=None)
-        else:
+            self.raw.update_data_mat(P_x=p_data, P_i=None, A_x=a_data, A_i=None)
+        elif p_data is None:
             self.public.update(Ax=a_data)
+        else:
+            self.public.update(Px=p_data, Ax=a_data)
 
     def warm_start(self, x: np.ndarray, y: np.ndarray) -> None:
         """Primal and dual starting point of the next solve."""

@@ -41,6 +41,12 @@ from mjland.koopman.adaptation_trigger import AdaptationTrigger
 from mjland.koopman.edmd import KoopmanModel
 
 SCHEMES = ("etac", "ttac", "etc")
+# How Bhat follows the descent: "adapt" (the paper: the adaptation law's B), or
+# "flow_integral" (not in the paper): B_k = B_offline exp(-sum_j x_j dt), since x = d ln h/dt
+# makes h_k / h_0 observable from the flow history and B ~ zeta dt / h; the law then adapts
+# only the constant observable's column (koopman.structure = "constant").
+B_SCHEDULES = ("adapt", "flow_integral")
+LOG_H_RATIO_CLIP = (-8.0, 8.0)  # exp(8) ~ 3000: far outside any landing, only a guard
 HOVER_U_MPS2 = 0.0
 
 
@@ -102,7 +108,10 @@ class Scheme:
         sigma: float,
         beta: float,
         resolve_on_adaptation: bool = False,
+        b_schedule: str = "adapt",
     ):
+        if b_schedule not in B_SCHEDULES:
+            raise ValueError(f"koopman.b_schedule: got {b_schedule!r}; allowed: {', '.join(B_SCHEDULES)}")
         if name not in SCHEMES:
             raise ValueError(f"run.scheme: got {name!r}; allowed: {', '.join(SCHEMES)}")
         if name != "etc" and adaptation is None:
@@ -121,6 +130,7 @@ class Scheme:
         self.sigma = float(sigma)
         self.beta = float(beta)
         self.resolve_on_adaptation = bool(resolve_on_adaptation)
+        self.b_schedule = b_schedule if name != "etc" else "adapt"
         self._adapt_every_step = name == "ttac"
         self._solve_every_step = name == "ttac"
         self._c = np.asarray(model.C[0], dtype=float)
@@ -155,6 +165,7 @@ class Scheme:
         self.last: StepInfo | None = None
         self._pred_err: list[float] = []
         self._x_hist: list[float] = []
+        self._log_h_ratio = 0.0  # sum of x dt over valid measurements: ln(h_k / h_0)
 
     def step(self, x_measured: float) -> float:
         """One control step (order in the module docstring); returns u_k (m/s^2, relative to hover)."""
@@ -193,6 +204,16 @@ class Scheme:
                     self._B[...] = self.adaptation.B
                     self.mpc.update_model(self._A, self._B)
                     self.control_trigger.set_model(self._A, self._B)
+
+        # 3b. B from the flow integral (koopman.b_schedule = "flow_integral").
+        if valid and self.b_schedule == "flow_integral":
+            lo, hi = LOG_H_RATIO_CLIP
+            self._log_h_ratio = min(max(self._log_h_ratio + x * self.dt_s, lo), hi)
+            np.multiply(self.model.B, math.exp(-self._log_h_ratio), out=self._B)
+            if self.adaptation is not None:
+                self.adaptation.set_input_gain(self._B)
+            self.mpc.update_model(self._A, self._B)
+            self.control_trigger.set_model(self._A, self._B)
 
         # 4. control trigger -> maybe re-solve; 5. output.
         trigger = self.control_trigger
@@ -338,7 +359,10 @@ def make_controller(config, model: KoopmanModel) -> Scheme:
         raise ValueError(f"run.scheme: got {scheme!r}; allowed: {', '.join(SCHEMES)}")
     obs = model.make_observables()
     trig = config.triggers
-    mpc = KoopmanMPC.from_config(config.mpc, model.A, model.B, model.C, config.run.x_ref, obs.constant_index)
+    mpc = KoopmanMPC.from_config(
+        config.mpc, model.A, model.B, model.C, config.run.x_ref, obs.constant_index,
+        z_ref=obs.lift(config.run.x_ref),
+    )
     control_trigger = ControlTrigger(
         trig.q_weight * np.eye(obs.dim), trig.alpha, trig.gamma, config.mpc.horizon
     )
@@ -371,6 +395,7 @@ def make_controller(config, model: KoopmanModel) -> Scheme:
         sigma=trig.sigma,
         beta=trig.beta,
         resolve_on_adaptation=trig.resolve_on_adaptation,
+        b_schedule=config.koopman.b_schedule,
     )
 
 

@@ -32,6 +32,8 @@ Choices made here, and why:
   update (``"full"``, the paper's) then trades A's entries against each other: in
   the MuJoCo landing with a 20 ms sensor delay it drove ``A[0,0]`` to 0.59 and B
   negative and crashed; the structured fit keeps the paper's law on two regressors.
+- ``structure="constant"`` fits the constant observable's column only (B set from
+  outside with ``set_input_gain``: ``koopman.b_schedule = "flow_integral"``).
 - ``b_bounds`` projects B's flow row (row 0, ``C = e_0``) into ``[lo, hi]`` after an
   update (a projection operator, as in adaptive control): the sign of the input
   gain is known (more thrust raises x), and a window cannot be allowed to flip it.
@@ -45,7 +47,7 @@ import numpy as np
 
 WEIGHTINGS = ("wls", "paper")
 SPLITS = ("state_first", "min_norm")
-STRUCTURES = ("full", "input_affine")
+STRUCTURES = ("full", "input_affine", "constant")
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,8 +92,8 @@ class WindowedAdaptation:
             raise ValueError(f"adaptation min_rank: must be an integer >= 1, got {min_rank!r}")
         if structure not in STRUCTURES:
             raise ValueError(f"adaptation structure: got {structure!r}; allowed: {', '.join(STRUCTURES)}")
-        if structure == "input_affine" and constant_index is None:
-            raise ValueError("adaptation structure 'input_affine' needs a constant observable ('affine')")
+        if structure != "full" and constant_index is None:
+            raise ValueError(f"adaptation structure {structure!r} needs a constant observable ('affine')")
         if b_bounds is not None and not (len(b_bounds) == 2 and b_bounds[0] <= b_bounds[1]):
             raise ValueError(f"adaptation b_bounds: expected (lo, hi) with lo <= hi, got {b_bounds!r}")
         self.structure = structure
@@ -175,6 +177,10 @@ class WindowedAdaptation:
         np.subtract(zn, dz, out=dz)
         return dz
 
+    def set_input_gain(self, B: np.ndarray) -> None:  # noqa: N803
+        """Replace ``Bhat`` (a B scheduled outside the law, e.g. from the flow integral)."""
+        self._B[...] = np.asarray(B, dtype=float).reshape(self._q, 1)
+
     def update(self) -> AdaptResult:
         """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated, per ``split``); skip if unsound."""
         q = self._q
@@ -204,9 +210,15 @@ class WindowedAdaptation:
         if self.weighting == "wls":
             regressors = regressors * weights
         # Columns of [dA dB] this update may change (all, or eq. (1)'s: constant and input).
-        cols = np.arange(q + 1) if self.structure == "full" else np.array([self.constant_index, q])
+        cols = {
+            "full": np.arange(q + 1),
+            "input_affine": np.array([self.constant_index, q]),
+            "constant": np.array([self.constant_index]),
+        }[self.structure]
         try:
-            if self.split == "min_norm":
+            if self.structure == "constant":  # one regressor: plain weighted least squares
+                fitted, rank = _min_norm(errors, regressors[cols], self.rcond)
+            elif self.split == "min_norm":
                 fitted, rank = _min_norm(errors, regressors[cols], self.rcond)
             else:
                 fitted, rank = _state_first(errors, regressors[cols], self.rcond)
@@ -220,7 +232,7 @@ class WindowedAdaptation:
             return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
         if not np.all(np.isfinite(correction)):
             return skip("skipped: the correction is not finite", rank)
-        if self.b_bounds is not None:  # project B's flow row into its physical range
+        if self.b_bounds is not None and self.structure != "constant":  # project B's flow row into its physical range
             b0 = self._B[0, 0] + correction[0, q]
             correction[0, q] = min(max(b0, self.b_bounds[0]), self.b_bounds[1]) - self._B[0, 0]
         d_a = correction[:, :q]
