@@ -223,7 +223,9 @@ def test_control_modules_import_neither_mujoco_nor_rerun():
     assert result.returncode == 0, result.stderr
 
 
-def closed_form_general(a, b, c, z0, x_ref, horizon, p_weight, p_terminal, r_weight, rate_weight, u_ss, u_prev):
+def closed_form_general(
+    a, b, c, z0, x_ref, horizon, p_weight, p_terminal, r_weight, rate_weight, u_ss, u_prev
+):
     """Unconstrained optimum of sum P e^2 + R (u - u_ss)^2 + R_d (u_k - u_{k-1})^2 by batch least squares."""
     _, phi, gamma = closed_form_inputs(a, b, c, z0, x_ref, horizon, p_weight, p_terminal, r_weight)
     w = np.full(horizon, p_weight)
@@ -283,4 +285,5 @@ def test_new_cost_options_are_validated():
     with pytest.raises(ValueError, match="r_scaling"):
         KoopmanMPC(a, b, c, horizon=5, x_ref=-0.3, constant_index=ci, r_scaling="h", **WEIGHTS, **WIDE)
     with pytest.raises(ValueError, match="z_ref"):
-        KoopmanMPC(a, b, c, horizon=5, x_ref=-0.3, constant_index=ci, input_reference="steady", **WEIGHTS, **WIDE)
+        KoopmanMPC(a, b, c, horizon=5, x_ref=-0.3, constant_index=ci, input_reference="steady",
+                   **WEIGHTS, **WIDE)

@@ -232,7 +232,8 @@ class WindowedAdaptation:
             return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
         if not np.all(np.isfinite(correction)):
             return skip("skipped: the correction is not finite", rank)
-        if self.b_bounds is not None and self.structure != "constant":  # project B's flow row into its physical range
+        # Project B's flow row into its physical range (a B given from outside is left alone).
+        if self.b_bounds is not None and self.structure != "constant":
             b0 = self._B[0, 0] + correction[0, q]
             correction[0, q] = min(max(b0, self.b_bounds[0]), self.b_bounds[1]) - self._B[0, 0]
         d_a = correction[:, :q]
