@@ -16,6 +16,7 @@ from pathlib import Path
 import mjland  # noqa: F401  (sets MUJOCO_GL before anything imports mujoco)
 from mjland.config import SCHEMES, SENSORS, Config, ConfigError, load_toml
 from mjland.errors import InputError
+from mjland.presets import load_preset, preset_names
 
 EXIT_USAGE = 2
 
@@ -80,14 +81,17 @@ def _scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--snr-db", type=_finite_float("--snr-db"), metavar="DB", help="synthetic SNR")
     p.add_argument("--seed", type=_nonneg_int("--seed"), metavar="N", help="deck and noise seed")
     p.add_argument("--config", metavar="FILE.toml", help="scenario file (sections as config.toml)")
+    p.add_argument("--preset", choices=preset_names(), help="a shipped partial scenario (mjland/presets)")
     p.add_argument(
         "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="any config key"
     )
 
 
 def scenario_config(args: argparse.Namespace) -> Config:
-    """The resolved Config: defaults < --config file < --set < the named options."""
+    """The resolved Config: defaults < --config file < --preset < --set < the named options."""
     config = load_toml(args.config) if args.config else Config()
+    if args.preset:
+        config = config.with_overrides(load_preset(args.preset))
     over: dict[str, dict] = _parse_set(args.set)
     named = {
         ("run", "scheme"): args.scheme,

@@ -20,6 +20,8 @@ from mjland.rundir import write_atomic, write_json_atomic
 SCHEMES = ("ttac", "etac", "etc")
 #: Dictionaries compared: mjland's default and the paper's {x, x^2} (DESIGN.md section 8).
 DICTIONARIES = {"affine": "models/koopman_affine.npz", "paper": "models/koopman_paper.npz"}
+#: The controller preset the vision-sensor runs use (mjland/presets).
+VISION_PRESET = "vision_lag_tolerant"
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,11 @@ def _spec(sensor: str, scheme: str, dictionary: str, h0: float, v0: float, max_t
             "structure": "input_affine" if dictionary == "affine" else "full",
         },
     }
+    if sensor == "vision":  # the paper-default ETAC tolerates no sensor lag (README)
+        from mjland.presets import load_preset
+
+        for section, values in load_preset(VISION_PRESET).items():
+            over.setdefault(section, {}).update(values)
     return RunSpec(name, over)
 
 
@@ -52,7 +59,9 @@ def plan(sensors: tuple[str, ...], quick: bool) -> tuple[list[RunSpec], dict]:
     specs: dict[str, RunSpec] = {}
     layout: dict = {"table": {}, "figure": {}}
     for sensor in sensors:
-        for dictionary in (("affine", "paper") if not quick else ("affine",)):
+        # The paper's {x, x^2} has no constant, which the vision preset's adaptation needs.
+        both = not quick and sensor == "synthetic"
+        for dictionary in (("affine", "paper") if both else ("affine",)):
             for scheme in SCHEMES:
                 s = _spec(sensor, scheme, dictionary, h_tab, v_tab, max_t)
                 specs[s.name] = s
