@@ -59,6 +59,32 @@ def _progress(enabled: bool | None, total_s: float):
     )
 
 
+def _step_record(row: dict, x_ref: float, scene, meas, sensor) -> StepRecord:
+    """What the recorder logs of one step: the trajectory row plus poses and the frame."""
+    return StepRecord(
+        t_s=row["t_s"],
+        x_measured=row["x_measured"],
+        x_true=row["x_true"],
+        x_ref=x_ref,
+        x_predicted=row["x_predicted"],
+        h_m=row["h_m"],
+        hdot_rel_mps=row["hdot_rel_mps"],
+        u_mps2=row["u_mps2"],
+        ground_effect_factor=row["ground_effect_factor"],
+        deck_z_m=row["deck_z_m"],
+        vehicle_z_m=row["vehicle_z_m"],
+        vehicle_pos=scene.vehicle_position.copy(),
+        vehicle_quat=scene.vehicle_quat.copy(),
+        deck_pos=scene.deck_position.copy(),
+        adapted=row["adapted"],
+        solved=row["solved"],
+        measurement_valid=row["measurement_valid"],
+        frame=getattr(sensor, "last_frame", None),
+        flow_points=meas.points,
+        flow_vectors=meas.vectors,
+    )
+
+
 def land(
     config: Config | None = None,
     *,
@@ -92,6 +118,7 @@ def land(
     traj = Trajectory(n_max)
     outcome, fault_reason, touchdown_speed = "timeout", None, None
     scene = Scene(config)
+    recording = rec_path is not None
     rec_options = (
         {"config_text": dump_toml(config), "image_every": config.sensor.frame_divisor} if rec_path else {}
     )
@@ -131,31 +158,9 @@ def land(
                     prediction_error=info.prediction_error,
                     tracking_error=info.tracking_error,
                 )
-                traj.append(**row)
-                recorder.log_step(
-                    StepRecord(
-                        t_s=row["t_s"],
-                        x_measured=row["x_measured"],
-                        x_true=row["x_true"],
-                        x_ref=run.x_ref,
-                        x_predicted=row["x_predicted"],
-                        h_m=row["h_m"],
-                        hdot_rel_mps=row["hdot_rel_mps"],
-                        u_mps2=u,
-                        ground_effect_factor=row["ground_effect_factor"],
-                        deck_z_m=row["deck_z_m"],
-                        vehicle_z_m=row["vehicle_z_m"],
-                        vehicle_pos=scene.vehicle_position.copy(),
-                        vehicle_quat=scene.vehicle_quat.copy(),
-                        deck_pos=scene.deck_position.copy(),
-                        adapted=info.adapted,
-                        solved=info.solved,
-                        measurement_valid=meas.valid,
-                        frame=getattr(sensor, "last_frame", None),
-                        flow_points=meas.points,
-                        flow_vectors=meas.vectors,
-                    )
-                )
+                traj.append(row)
+                if recording:
+                    recorder.log_step(_step_record(row, run.x_ref, scene, meas, sensor))
                 ventral = (meas.ventral_x, meas.ventral_y) if hold else None
                 scene.step(u, ventral)
                 bar.update(dt)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -37,18 +38,20 @@ class Trajectory:
         if capacity < 1:
             raise ValueError(f"capacity: must be >= 1, got {capacity}")
         self._data = {name: np.zeros(capacity) for name in COLUMNS}
+        self._columns = tuple(self._data.items())
+        self._capacity = capacity
         self._n = 0
 
     def __len__(self) -> int:
         return self._n
 
-    def append(self, **row: float) -> None:
-        """Add one control step; every column of ``COLUMNS`` must be given."""
+    def append(self, row: Mapping[str, float]) -> None:
+        """Add one control step; every column of ``COLUMNS`` must be in ``row``."""
         k = self._n
-        if k >= len(self._data["t_s"]):
+        if k >= self._capacity:
             raise IndexError("trajectory is full: capacity too small for the run limit")
-        for name in COLUMNS:
-            self._data[name][k] = row[name]
+        for name, column in self._columns:
+            column[k] = row[name]
         self._n = k + 1
 
     def __getitem__(self, name: str) -> np.ndarray:

@@ -11,7 +11,7 @@ def _traj(n=1000, dt=0.01):
     t = np.arange(n) * dt
     tr = Trajectory(n)
     for k in range(n):
-        tr.append(**{name: 0.0 for name in COLUMNS} | dict(
+        tr.append({name: 0.0 for name in COLUMNS} | dict(
             t_s=t[k],
             x_true=-0.3 + (0.01 if k % 2 else -0.01),  # rms error to -0.3 is exactly 0.01
             x_measured=-0.3,
