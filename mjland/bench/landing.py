@@ -19,11 +19,16 @@ import mjland
 from mjland.config import Config
 from mjland.loop import land
 sensor, record, out = sys.argv[1], sys.argv[2] == "1", sys.argv[3]
-cfg = Config().with_overrides({"sensor": {"kind": sensor}})
+over = {"sensor": {"kind": sensor}}
+if sensor == "vision":  # vision runs fly the lag-tolerant preset (README)
+    from mjland.presets import load_preset
+    over = load_preset("vision_lag_tolerant")
+    over.setdefault("sensor", {})["kind"] = "vision"
+cfg = Config().with_overrides(over)
 r = land(cfg, out_dir=out, record=record)
 m = r.metrics
 print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"],
-                  "outcome": m["outcome"]}))
+                  "outcome": m["outcome"], "touchdown_speed_mps": m["touchdown_speed_mps"]}))
 """
 
 
@@ -52,7 +57,9 @@ def bench_landing(quick: bool = False) -> dict:
         "rtf_synthetic": syn["sim_time_s"] / syn["wall_time_s"],
         "rtf_vision": vis["sim_time_s"] / vis["wall_time_s"],
         "synthetic_outcome": syn["outcome"],
+        "synthetic_touchdown_speed_mps": syn["touchdown_speed_mps"],
         "vision_outcome": vis["outcome"],
+        "vision_touchdown_speed_mps": vis["touchdown_speed_mps"],
         "vision_recording_mb": vis["recording_mb"],
         "vision_peak_memory_mb": vis["peak_memory_mb"],
     }
