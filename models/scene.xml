@@ -11,7 +11,9 @@
   <statistic extent="20" center="0 0 1"/>
   <visual>
     <global offwidth="640" offheight="480"/>
-    <quality shadowsize="0"/>
+    <!-- offsamples 0: no multisampling; the camera sees a textured plane (mipmapped), so
+         MSAA only costs render time (read-back waits for 4x the fragments). -->
+    <quality shadowsize="0" offsamples="0"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.55 0.55 0.55" specular="0 0 0"/>
     <map znear="0.0005" zfar="5"/>
   </visual>
