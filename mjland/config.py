@@ -173,6 +173,10 @@ class SensorConfig:
             )
 
 
+# koopman.structure: the paper's, eq. (1)'s columns, then three with B from the flow integral.
+_STRUCTURES = ("full", "input_affine", "constant", "constant_scaled", "constant_trend")
+
+
 @dataclass(frozen=True)
 class KoopmanConfig:
     """Offline model file and the windowed adaptation law (paper section II-C)."""
@@ -192,7 +196,10 @@ class KoopmanConfig:
     # Skip an update whose window has fewer kept directions than this.
     min_rank: int = 1
     # Which columns of [A B] adapt: "full" (the paper) or "input_affine" (eq. 1's
-    # uncertainties only: the constant observable's column and B; mjland/koopman/adapt.py).
+    # uncertainties only: the constant observable's column and B; mjland/koopman/adapt.py),
+    # "constant" (that column only; B from b_schedule) or "constant_scaled" (that column as
+    # d h_0/h with d adapted; needs b_schedule = "flow_integral"), "constant_trend" (the same
+    # with a linear trend of d over the window). Not in the paper: the last three.
     structure: str = "input_affine"
     # Projection of B's flow row after each update, as multiples of the offline B[0]
     # (the input gain zeta*dt/h > 0: its sign is known). b_min_ratio = 0 disables it.
@@ -217,12 +224,18 @@ class KoopmanConfig:
         _choice("koopman", "weighting", self.weighting, ("wls", "paper"))
         _choice("koopman", "split", self.split, ("state_first", "min_norm"))
         _int("koopman", "min_rank", self.min_rank, 1)
-        _choice("koopman", "structure", self.structure, ("full", "input_affine", "constant"))
+        _choice("koopman", "structure", self.structure, _STRUCTURES)
         _choice("koopman", "b_schedule", self.b_schedule, ("adapt", "flow_integral"))
-        if self.b_schedule == "flow_integral" and self.structure != "constant":
+        if self.b_schedule == "flow_integral" and self.structure not in _STRUCTURES[2:]:
             raise ConfigError(
                 "koopman.b_schedule: 'flow_integral' sets B from the flow history, so the law "
-                f"must adapt only the constant column: use structure = 'constant', got {self.structure!r}"
+                "must adapt only the constant column: use structure = 'constant', "
+                f"'constant_scaled' or 'constant_trend', got {self.structure!r}"
+            )
+        if self.structure in _STRUCTURES[3:] and self.b_schedule != "flow_integral":
+            raise ConfigError(
+                f"koopman.structure: {self.structure!r} scales the constant column by h_0/h from "
+                f"the flow integral: use b_schedule = 'flow_integral', got {self.b_schedule!r}"
             )
         _nonneg("koopman", "b_min_ratio", self.b_min_ratio)
         _positive("koopman", "b_max_ratio", self.b_max_ratio)

@@ -330,3 +330,92 @@ def test_constant_structure_fits_only_the_constant_column_under_a_given_b():
     np.testing.assert_array_equal(law.A[:, :2], a0[:, :2])
     np.testing.assert_array_equal(law.B, b_true)
     np.testing.assert_allclose(law.A, a_true, atol=EXACT_TOL)
+
+
+def _scaled_data(rng, a_x, d_of_tau, b0, n, ci=2):
+    """Samples of z+ = A_x z + d(tau) s + b0 s u with a scale s that grows like h_0/h."""
+    out = []
+    for j in range(n):
+        s = 1.5 ** (j / n) * 2.0
+        z_prev = rng.normal(size=3)
+        z_prev[ci] = 1.0
+        u = rng.uniform(-5, 5)
+        tau = j - (n - 1)
+        z = a_x @ z_prev + d_of_tau(tau) * s + b0[:, 0] * s * u
+        z[ci] = 1.0
+        out.append((s, z_prev, u, z))
+    return out
+
+
+def _law(window, forgetting, rcond, structure):
+    return WindowedAdaptation(window, forgetting, rcond, constant_index=2, structure=structure)
+
+
+def _feed(law, samples, b0):
+    for s, z_prev, u, z in samples:
+        law.set_input_gain(b0 * s, constant_scale=s)  # as the scheme's flow-integral schedule does
+        law.observe(z_prev, u, z)
+
+
+def test_constant_scaled_recovers_the_drift_per_unit_scale_with_each_samples_own_b():
+    """c_j = d s_j with s_j and B_j = B_0 s_j varying over the window: d is exact in one update."""
+    rng = np.random.default_rng(7)
+    a, b0 = _system(rng)
+    d_true = np.array([0.004, -0.002, 1.0])
+    a_x = a.copy()
+    a_x[:, 2] = 0.0
+    law = _law(20, 0.9, 1e-6, "constant_scaled")
+    law.reset(a, b0)  # a's constant column is the wrong d
+    samples = _scaled_data(rng, a_x, lambda tau: d_true, b0, 20)
+    _feed(law, samples, b0)
+    result = law.update()
+    assert result.applied and result.rank == 1
+    np.testing.assert_allclose(law.constant_per_scale, d_true, atol=EXACT_TOL)
+    s_now = samples[-1][0]
+    np.testing.assert_allclose(law.A[:2, 2], d_true[:2] * s_now, atol=EXACT_TOL)
+    np.testing.assert_array_equal(law.A[2], [0.0, 0.0, 1.0])  # the constant's row stays e_2
+    np.testing.assert_allclose(law.A[:, :2], a[:, :2], atol=0)  # only the constant column moves
+    np.testing.assert_allclose(result.dB, 0.0, atol=0)
+
+
+def test_constant_trend_recovers_a_ramp_and_extrapolates_it():
+    """d(tau) = d_0 + d' tau: level and slope exact in one update; the next sample is predicted."""
+    rng = np.random.default_rng(8)
+    a, b0 = _system(rng)
+    d0, slope = np.array([0.003, 0.001, 1.0]), np.array([2e-5, -1e-5, 0.0])
+    a_x = a.copy()
+    a_x[:, 2] = 0.0
+    law = _law(30, 0.95, 1e-6, "constant_trend")
+    law.reset(a, b0)
+    samples = _scaled_data(rng, a_x, lambda tau: d0 + slope * tau, b0, 31)
+    _feed(law, samples[:30], b0)
+    assert law.update().applied
+    np.testing.assert_allclose(law.constant_slope, slope, atol=EXACT_TOL)
+    # d is the level at the newest sample (tau = -1 of the 31-sample ramp).
+    np.testing.assert_allclose(law.constant_per_scale, d0 - slope, atol=EXACT_TOL)
+    s, z_prev, u, z = samples[30]
+    law.set_input_gain(b0 * s, constant_scale=s)
+    dz = law.observe(z_prev, u, z)  # the level advances by the slope: no error on the next step
+    np.testing.assert_allclose(dz, 0.0, atol=EXACT_TOL)
+    # The plain scaled constant lags the same ramp.
+    lag = _law(30, 0.95, 1e-6, "constant_scaled")
+    lag.reset(a, b0)
+    _feed(lag, samples[:30], b0)
+    lag.update()
+    assert np.abs(lag.constant_per_scale[:2] - (d0 - slope)[:2]).max() > 1e-5
+
+
+def test_constant_scale_is_only_for_the_scaled_structures():
+    rng = np.random.default_rng(9)
+    a, b = _system(rng)
+    law = WindowedAdaptation(window=5, forgetting=0.9, rcond=1e-2, constant_index=2, structure="constant")
+    law.reset(a, b)
+    with pytest.raises(ValueError, match="constant_scale"):
+        law.set_input_gain(b, constant_scale=2.0)
+    scaled = _law(5, 0.9, 1e-2, "constant_scaled")
+    scaled.reset(a, b)
+    with pytest.raises(ValueError, match="constant_scale"):
+        scaled.set_input_gain(b, constant_scale=0.0)
+    scaled.set_input_gain(b, constant_scale=3.0)
+    np.testing.assert_allclose(scaled.A[:2, 2], a[:2, 2] * 3.0)
+    assert scaled.A[2, 2] == 1.0

@@ -227,3 +227,28 @@ def test_flow_integral_schedule_needs_the_constant_structure():
 
     with pytest.raises(ConfigError, match="b_schedule"):
         Config().with_overrides({"koopman": {"b_schedule": "flow_integral"}})
+
+
+@pytest.mark.parametrize("structure", ["constant_scaled", "constant_trend"])
+def test_scaled_constant_follows_the_flow_integral(model, structure):
+    """With koopman.structure 'constant_scaled'/'constant_trend' the constant column is d h_0/h."""
+    cfg = config_for("etac", koopman={"b_schedule": "flow_integral", "structure": structure})
+    ctl = make_controller(cfg, model)
+    dt = cfg.scene.control_dt_s
+    for _ in range(150):
+        ctl.step(-0.3)
+    ratio = math.exp(0.3 * 150 * dt)
+    d = ctl.adaptation.constant_per_scale
+    np.testing.assert_allclose(ctl.A[:2, 2], d[:2] * ratio, rtol=1e-12)
+    np.testing.assert_allclose(ctl.mpc.A, ctl.A, rtol=0)
+    np.testing.assert_allclose(ctl.B, np.asarray(model.B) * ratio, rtol=1e-12)
+    ctl.reset()
+    np.testing.assert_array_equal(ctl.A, np.asarray(model.A))
+
+
+def test_scaled_constant_needs_the_flow_integral():
+    from mjland.config import ConfigError
+
+    for structure in ("constant_scaled", "constant_trend"):
+        with pytest.raises(ConfigError, match="flow_integral"):
+            Config().with_overrides({"koopman": {"structure": structure}})

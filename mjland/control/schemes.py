@@ -44,7 +44,8 @@ SCHEMES = ("etac", "ttac", "etc")
 # How Bhat follows the descent: "adapt" (the paper: the adaptation law's B), or
 # "flow_integral" (not in the paper): B_k = B_offline exp(-sum_j x_j dt), since x = d ln h/dt
 # makes h_k / h_0 observable from the flow history and B ~ zeta dt / h; the law then adapts
-# only the constant observable's column (koopman.structure = "constant").
+# only the constant observable's column (koopman.structure = "constant", or "constant_scaled"
+# where that column also scales as h_0/h: c = d exp(-sum x dt), d adapted).
 B_SCHEDULES = ("adapt", "flow_integral")
 LOG_H_RATIO_CLIP = (-8.0, 8.0)  # exp(8) ~ 3000: far outside any landing, only a guard
 HOVER_U_MPS2 = 0.0
@@ -209,9 +210,15 @@ class Scheme:
         if valid and self.b_schedule == "flow_integral":
             lo, hi = LOG_H_RATIO_CLIP
             self._log_h_ratio = min(max(self._log_h_ratio + x * self.dt_s, lo), hi)
-            np.multiply(self.model.B, math.exp(-self._log_h_ratio), out=self._B)
+            scale = math.exp(-self._log_h_ratio)
+            np.multiply(self.model.B, scale, out=self._B)
             if self.adaptation is not None:
-                self.adaptation.set_input_gain(self._B)
+                if self.adaptation.structure in ("constant_scaled", "constant_trend"):
+                    # The constant column scales like B: c = d h_0/h (koopman.structure).
+                    self.adaptation.set_input_gain(self._B, constant_scale=scale)
+                    self._A[...] = self.adaptation.A
+                else:
+                    self.adaptation.set_input_gain(self._B)
             self.mpc.update_model(self._A, self._B)
             self.control_trigger.set_model(self._A, self._B)
 

@@ -34,6 +34,21 @@ Choices made here, and why:
   negative and crashed; the structured fit keeps the paper's law on two regressors.
 - ``structure="constant"`` fits the constant observable's column only (B set from
   outside with ``set_input_gain``: ``koopman.b_schedule = "flow_integral"``).
+- ``structure="constant_scaled"`` (not in the paper) fits the constant column as
+  ``c_j = d s_j`` with ``d`` adapted and ``s_j`` a per-sample scale given from outside
+  (``set_input_gain(B, constant_scale=s)``; with ``koopman.b_schedule =
+  "flow_integral"`` the scheme passes ``s = exp(-sum x dt) = h_0 / h``, so ``d`` is the
+  drift in the units of ``B_offline``, and eq. (1)'s ``(zeta-1) g/h - a_p/h`` no longer
+  grows as ``1/h`` inside the window). Each sample keeps the ``B`` and ``s`` it was
+  observed under, and its error is recomputed as ``z_j - A_x z_{j-1} - d s_j - B_j
+  u_{j-1}`` (``A_x``: A without the constant column): the plain ``"constant"`` form
+  recomputes every sample under the newest ``B`` and ``c``, which biases ``c`` when B is
+  scheduled and grows across the window.
+- ``structure="constant_trend"`` (not in the paper) is ``"constant_scaled"`` with a
+  linear trend: ``c_j = (d + d' tau_j) s_j``, ``tau_j`` the sample's steps relative to
+  the newest, ``d`` and ``d'`` adapted, and ``d`` advanced by ``d'`` at every observed
+  sample. Near the deck eq. (1)'s drift (ground effect) is a ramp, and a windowed
+  constant lags a ramp (the flow then settles off x_ref); a window-wide trend does not.
 - ``b_bounds`` projects B's flow row (row 0, ``C = e_0``) into ``[lo, hi]`` after an
   update (a projection operator, as in adaptive control): the sign of the input
   gain is known (more thrust raises x), and a window cannot be allowed to flip it.
@@ -41,13 +56,15 @@ Choices made here, and why:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 WEIGHTINGS = ("wls", "paper")
 SPLITS = ("state_first", "min_norm")
-STRUCTURES = ("full", "input_affine", "constant")
+STRUCTURES = ("full", "input_affine", "constant", "constant_scaled", "constant_trend")
+_SCALED = ("constant_scaled", "constant_trend")
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,10 +149,16 @@ class WindowedAdaptation:
             self._z_prev = np.empty((self.window, q))
             self._u_prev = np.empty(self.window)
             self._z = np.empty((self.window, q))
+            self._b_at = np.empty((self.window, q))  # "constant_scaled": B of each sample
+            self._s_at = np.empty(self.window)  # "constant_scaled": scale of each sample
         self._A[...] = a
         self._B[...] = b
         self._count = 0
         self._head = 0  # next slot to write
+        # "constant_scaled": the constant column per unit scale (d) and the scale now (s).
+        self._s_now = 1.0
+        self._d = a[:, ci].copy() if ci is not None else np.zeros(q)
+        self._d_slope = np.zeros(q)  # "constant_trend": d' (per step)
 
     @property
     def A(self) -> np.ndarray:  # noqa: N802
@@ -169,6 +192,12 @@ class WindowedAdaptation:
         zn[...] = z
         u = float(u_prev)
         self._u_prev[slot] = u
+        if self.structure in _SCALED:
+            if self.structure == "constant_trend":
+                self._d += self._d_slope  # one step later: the trend's value now
+                self._write_scaled_constant()
+            self._b_at[slot] = self._B[:, 0]
+            self._s_at[slot] = self._s_now
         self._head = (slot + 1) % self.window
         self._count = min(self._count + 1, self.window)
         dz = np.empty(self._q) if out is None else out
@@ -177,9 +206,29 @@ class WindowedAdaptation:
         np.subtract(zn, dz, out=dz)
         return dz
 
-    def set_input_gain(self, B: np.ndarray) -> None:  # noqa: N803
-        """Replace ``Bhat`` (a B scheduled outside the law, e.g. from the flow integral)."""
+    def set_input_gain(self, B: np.ndarray, constant_scale: float | None = None) -> None:  # noqa: N803
+        """Replace ``Bhat`` (a B scheduled outside the law, e.g. from the flow integral).
+
+        With ``structure="constant_scaled"``, ``constant_scale`` (> 0) is the scale ``s``
+        of the constant column from now on: ``Ahat[:, ci] = d s`` (the constant's own
+        row stays ``e_ci``). Samples observed from now on are stored with this B and s.
+        """
         self._B[...] = np.asarray(B, dtype=float).reshape(self._q, 1)
+        if constant_scale is not None:
+            if self.structure not in _SCALED:
+                raise ValueError(
+                    "set_input_gain: constant_scale needs structure 'constant_scaled' or 'constant_trend'"
+                )
+            s = float(constant_scale)
+            if not (math.isfinite(s) and s > 0.0):
+                raise ValueError(f"set_input_gain: constant_scale must be finite and > 0, got {s!r}")
+            self._s_now = s
+            self._write_scaled_constant()
+
+    def _write_scaled_constant(self) -> None:
+        ci = self.constant_index
+        self._A[:, ci] = self._d * self._s_now
+        self._A[ci, ci] = 1.0
 
     def update(self) -> AdaptResult:
         """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated, per ``split``); skip if unsound."""
@@ -194,6 +243,8 @@ class WindowedAdaptation:
 
         if n == 0:
             return skip("skipped: no samples in the window")
+        if self.structure in _SCALED:
+            return self._update_scaled(n, skip)
         # Slots oldest -> newest, and each one's age (0 = newest).
         slots = (self._head - n + np.arange(n)) % self.window
         ages = np.arange(n - 1, -1, -1)
@@ -241,6 +292,67 @@ class WindowedAdaptation:
         self._A += d_a
         self._B += d_b
         return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a, d_b, rank, n)
+
+    def _update_scaled(self, n: int, skip) -> AdaptResult:
+        """``structure="constant_scaled"``: ``dd = E s^+`` with each sample's own B and s."""
+        q, ci = self._q, self.constant_index
+        slots = (self._head - n + np.arange(n)) % self.window
+        ages = np.arange(n - 1, -1, -1)
+        z_prev = self._z_prev[slots].T  # (q, n)
+        u_prev = self._u_prev[slots]
+        scales = self._s_at[slots]
+        trend = self.structure == "constant_trend"
+        tau = -ages.astype(float)  # steps relative to the newest sample
+        a_x = self._A.copy()
+        a_x[:, ci] = 0.0
+        level = self._d[:, None] + (np.outer(self._d_slope, tau) if trend else 0.0)
+        errors = (
+            self._z[slots].T
+            - a_x @ z_prev
+            - level * scales[None, :] * z_prev[ci]
+            - self._b_at[slots].T * u_prev[None, :]
+        )
+        errors[ci, :] = 0.0
+        if not (np.all(np.isfinite(errors)) and np.all(np.isfinite(scales))):
+            return skip("skipped: non-finite samples in the window")
+        weights = self._age_weights[ages]
+        errors *= weights
+        regressor = (scales * z_prev[ci])[None, :]
+        if trend:
+            regressor = np.vstack([regressor, regressor * tau])
+        if self.weighting == "wls":
+            regressor = regressor * weights
+        try:
+            fitted, rank = _min_norm(errors, regressor, self.rcond)
+        except np.linalg.LinAlgError as exc:
+            return skip(f"skipped: SVD of the window did not converge ({exc})")
+        if rank == 0:
+            return skip("skipped: the window's regressors are all zero (rank 0)")
+        if rank < self.min_rank:
+            return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
+        if not np.all(np.isfinite(fitted)):
+            return skip("skipped: the correction is not finite", rank)
+        before = self._A[:, ci].copy()
+        self._d += fitted[:, 0]
+        if trend:
+            self._d_slope += fitted[:, 1]
+            self._d_slope[ci] = 0.0
+        self._d[ci] = 1.0
+        self._write_scaled_constant()
+        d_a = np.zeros((q, q))
+        d_a[:, ci] = self._A[:, ci] - before
+        d_b = np.zeros((q, 1))
+        return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a, d_b, rank, n)
+
+    @property
+    def constant_per_scale(self) -> np.ndarray:
+        """``d``: the constant column per unit scale (``structure="constant_scaled"``), a copy."""
+        return self._d.copy()
+
+    @property
+    def constant_slope(self) -> np.ndarray:
+        """``d'``: the trend of ``d`` per step (``structure="constant_trend"``; else 0), a copy."""
+        return self._d_slope.copy()
 
 
 def _min_norm(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
