@@ -5,6 +5,7 @@ The sweep file (TOML)::
     [sweep]
     n = 200          # landings
     seed = 0         # draw seed
+    preset = "vision_lag_tolerant"   # optional: a shipped preset under [base]
 
     [base.run]       # any config.toml sections/keys: the fixed part of every landing
     scheme = "etac"
@@ -129,12 +130,21 @@ def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | Non
     if unknown:
         raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary")
     head = data.get("sweep", {})
-    bad = set(head) - {"n", "seed"}
+    bad = set(head) - {"n", "seed", "preset"}
     if bad:
-        raise SweepError(f"sweep.{sorted(bad)[0]}: unknown key; allowed: n, seed")
+        raise SweepError(f"sweep.{sorted(bad)[0]}: unknown key; allowed: n, seed, preset")
+    base: dict = {}
+    if "preset" in head:  # a shipped preset under the file's own [base]
+        from mjland.presets import load_preset, preset_names
+
+        if head["preset"] not in preset_names():
+            raise SweepError(f"sweep.preset: got {head['preset']!r}; allowed: {', '.join(preset_names())}")
+        base = load_preset(head["preset"])
+    for section, values in data.get("base", {}).items():
+        base.setdefault(section, {}).update(values)
     return SweepSpec(
         n=n if n is not None else head.get("n", 200),
         seed=seed if seed is not None else head.get("seed", 0),
-        base=data.get("base", {}),
+        base=base,
         vary=data.get("vary", dict(DEFAULT_VARY)),
     )
