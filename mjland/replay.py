@@ -12,13 +12,15 @@ import urllib.parse
 import warnings
 from pathlib import Path
 
+from mjland.errors import InputError
+
 RECORDING_NAME = "recording.rrd"
 RRD_MAGIC_PREFIX = b"RRF"  # every .rrd begins "RRF" + format version ("RRF2" in Rerun 0.41)
 _WILDCARD_BINDS = ("0.0.0.0", "::", "")
 _SERVER_START_TIMEOUT_S = 20.0
 
 
-class ReplayError(ValueError):
+class ReplayError(InputError):
     """The recording cannot be replayed (missing, not a recording, no viewer); says why."""
 
 

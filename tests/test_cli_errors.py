@@ -32,6 +32,8 @@ def bad_toml(tmp_path):
         (["land", "--set", "run.h0_m"], "--set"),
         (["land", "--set", "mpc.horizon=0"], "mpc.horizon"),
         (["bench", "gpu"], "gpu"),
+        (["replay", "{missing}"], "replay"),
+        (["replay", "{a_file}"], "replay"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, field, tmp_path, bad_toml):
