@@ -419,3 +419,44 @@ def test_constant_scale_is_only_for_the_scaled_structures():
     scaled.set_input_gain(b, constant_scale=3.0)
     np.testing.assert_allclose(scaled.A[:2, 2], a[:2, 2] * 3.0)
     assert scaled.A[2, 2] == 1.0
+
+
+@pytest.mark.parametrize("case", ["excited", "partial_window", "constant_input", "projected"])
+def test_closed_form_default_update_equals_the_generic_svd_path(case):
+    """The default form's closed-form update (no SVD) gives the generic path's answer.
+
+    Same least squares computed two ways; agreement to 1e-12 (rounding of sums of ~10
+    products of O(1) numbers, far below any effect on the controller).
+    """
+    seeds = {"excited": 1, "partial_window": 2, "constant_input": 3, "projected": 4}
+    rng = np.random.default_rng(seeds[case])
+    a0, b0 = _system(rng)
+    a_true, b_true = a0.copy(), b0.copy()
+    a_true[:2, 2] += [0.02, -0.01]
+    b_true[:2, 0] *= 2.5 if case != "projected" else -1.0
+    bounds = (0.2 * abs(b0[0, 0]), 200 * abs(b0[0, 0])) if case == "projected" else None
+    laws = []
+    for lean in (True, False):
+        law = WindowedAdaptation(10, 0.9, 1e-2, constant_index=2, structure="input_affine", b_bounds=bounds)
+        law._lean = lean  # force the generic path on the twin
+        law.reset(a0, b0)
+        laws.append(law)
+    n_samples = 6 if case == "partial_window" else 25
+    for k in range(n_samples):
+        z_prev, u, _ = _sample(rng, a_true, b_true)
+        if case == "constant_input":
+            u = -5.0  # saturated: B is not identifiable, only the constant may move
+        z = a_true @ z_prev + b_true[:, 0] * u + rng.normal(scale=1e-4, size=3) * [1, 1, 0]
+        results = [law.observe(z_prev, u, z) for law in laws]
+        np.testing.assert_allclose(results[0], results[1], atol=1e-12)
+        if k % 3 == 2:
+            r_lean, r_gen = (law.update() for law in laws)
+            assert (r_lean.applied, r_lean.rank) == (r_gen.applied, r_gen.rank)
+            np.testing.assert_allclose(laws[0].A, laws[1].A, atol=1e-12)
+            np.testing.assert_allclose(laws[0].B, laws[1].B, atol=1e-12)
+    if case == "excited":
+        assert np.abs(laws[0].B - b0).max() > 1e-3, "the updates must have moved the model"
+    if case == "constant_input":
+        np.testing.assert_array_equal(laws[0].B, b0)  # B left alone under a saturated input
+    if case == "projected":
+        assert laws[0].B[0, 0] == pytest.approx(bounds[0])

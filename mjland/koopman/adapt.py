@@ -114,6 +114,9 @@ class WindowedAdaptation:
         if b_bounds is not None and not (len(b_bounds) == 2 and b_bounds[0] <= b_bounds[1]):
             raise ValueError(f"adaptation b_bounds: expected (lo, hi) with lo <= hi, got {b_bounds!r}")
         self.structure = structure
+        # The default form has a closed-form update (``_update_input_affine``).
+        self._lean = structure == "input_affine" and weighting == "wls" and split == "state_first"
+        self._slot_index = np.arange(window)
         self.b_bounds = None if b_bounds is None else (float(b_bounds[0]), float(b_bounds[1]))
         self.window = window
         self.forgetting = float(forgetting)
@@ -245,6 +248,13 @@ class WindowedAdaptation:
             return skip("skipped: no samples in the window")
         if self.structure in _SCALED:
             return self._update_scaled(n, skip)
+        if self._lean:
+            return self._update_input_affine(n, skip)
+        return self._update_generic(n, skip)
+
+    def _update_generic(self, n: int, skip) -> AdaptResult:
+        """Every structure and split: the window as matrices, the truncated SVD solve."""
+        q = self._q
         # Slots oldest -> newest, and each one's age (0 = newest).
         slots = (self._head - n + np.arange(n)) % self.window
         ages = np.arange(n - 1, -1, -1)
@@ -292,6 +302,62 @@ class WindowedAdaptation:
         self._A += d_a
         self._B += d_b
         return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a, d_b, rank, n)
+
+    def _update_input_affine(self, n: int, skip) -> AdaptResult:
+        """The default form (``input_affine``, ``wls``, ``state_first``) in closed form.
+
+        The regressors are the constant observable (1 in every sample) and u, so the
+        truncated SVD of the generic path reduces to norms and one projection:
+        ``c = nu^age`` (weighted ones), ``u_perp = u_w - (u_w.c / c.c) c``,
+        ``dB = E_w u_perp / |u_perp|^2`` if ``|u_perp| > rcond scale``, then
+        ``dA[:, ci] = (E_w - dB u_w) c / c.c``. Same answer as the generic path
+        (tested to 1e-12) without its ~40 small-array operations per update.
+        """
+        q, ci, w = self._q, self.constant_index, self.window
+        ages = (self._head - 1 - self._slot_index) % w  # age of every ring slot (0 = newest)
+        z_prev, u_prev, z = self._z_prev, self._u_prev, self._z
+        if n < w:  # unused slots hold no sample (uninitialised memory): leave them out
+            used = ages < n
+            ages, z_prev, u_prev, z = ages[used], z_prev[used], u_prev[used], z[used]
+        wv = self._age_weights[ages]
+        errors = z - z_prev @ self._A.T - np.outer(u_prev, self._B[:, 0])  # (n, q)
+        errors[:, ci] = 0.0
+        if not (np.isfinite(errors).all() and np.isfinite(z_prev).all() and np.isfinite(u_prev).all()):
+            return skip("skipped: non-finite samples in the window")
+        c = wv * z_prev[:, ci]  # the weighted constant observable
+        u_w = wv * u_prev
+        e_w = errors * wv[:, None]
+        cc = float(c @ c)
+        s0 = math.sqrt(cc)
+        scale = max(s0, math.sqrt(float(u_w @ u_w)))
+        if not scale > 0.0:
+            return skip("skipped: the window's regressors are all zero (rank 0)")
+        rank = 0
+        d_b = np.zeros(q)
+        u_perp = u_w
+        if s0 > self.rcond * scale:
+            rank = 1
+            u_perp = u_w - (float(u_w @ c) / cc) * c
+        norm2 = float(u_perp @ u_perp)
+        if math.sqrt(norm2) > self.rcond * scale:
+            d_b = (u_perp @ e_w) / norm2
+            rank += 1
+        if rank == 0:
+            return skip("skipped: the window's regressors are all zero (rank 0)")
+        if rank < self.min_rank:
+            return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
+        d_c = ((c @ e_w) - d_b * float(u_w @ c)) / cc if s0 > self.rcond * scale else np.zeros(q)
+        if not (np.all(np.isfinite(d_b)) and np.all(np.isfinite(d_c))):
+            return skip("skipped: the correction is not finite", rank)
+        if self.b_bounds is not None:
+            b0 = self._B[0, 0] + d_b[0]
+            d_b[0] = min(max(b0, self.b_bounds[0]), self.b_bounds[1]) - self._B[0, 0]
+        d_a = np.zeros((q, q))
+        d_a[:, ci] = d_c
+        self._A[:, ci] += d_c
+        self._B[:, 0] += d_b
+        return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a,
+                           d_b.reshape(q, 1), rank, n)
 
     def _update_scaled(self, n: int, skip) -> AdaptResult:
         """``structure="constant_scaled"``: ``dd = E s^+`` with each sample's own B and s."""
