@@ -33,7 +33,9 @@
   </asset>
 
   <worldbody>
-    <geom name="ground" type="plane" size="50 50 0.1" material="ground_mat"
+    <!-- size[2] of a plane is its rendering grid spacing: 5 m (20 x 20 quads), not 0.1 m
+         (1000 x 1000 quads drawn every frame, 1.7 ms of a 2.7 ms software render). -->
+    <geom name="ground" type="plane" size="50 50 5" material="ground_mat"
           contype="1" conaffinity="2" condim="3"/>
     <body name="deck" pos="0 0 0.95" gravcomp="1">
       <joint name="heave" type="slide" axis="0 0 1" damping="0"/>
