@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from mjland.config import Config
+from mjland.config import Config, merge_overrides
 from mjland.paper import EXTRA_ROWS, FIG3_H0_M, FIG3_V0_MPS, TABLE_I
 from mjland.rundir import write_atomic, write_json_atomic
 
@@ -47,8 +47,7 @@ def _spec(sensor: str, scheme: str, dictionary: str, h0: float, v0: float, max_t
     if sensor == "vision":  # the paper-default ETAC tolerates no sensor lag (README)
         from mjland.presets import load_preset
 
-        for section, values in load_preset(VISION_PRESET).items():
-            over.setdefault(section, {}).update(values)
+        over = merge_overrides(over, load_preset(VISION_PRESET))
     return RunSpec(name, over)
 
 

@@ -383,13 +383,14 @@ class Config:
 
     def with_overrides(self, overrides: dict[str, dict[str, Any]]) -> Config:
         """A copy with ``{section: {key: value}}`` replaced (validated, unknown keys refused)."""
-        return from_dict(_merge(self.to_dict(), overrides))
+        return from_dict(merge_overrides(self.to_dict(), overrides))
 
 
 _SECTIONS: dict[str, type] = {f.name: f.default_factory for f in fields(Config)}  # type: ignore[misc]
 
 
-def _merge(base: dict, over: dict) -> dict:
+def merge_overrides(base: dict, over: dict) -> dict:
+    """``{section: {key: value}}`` layers merged key by key, ``over`` winning; unknown sections refused."""
     out = {k: dict(v) for k, v in base.items()}
     for section, values in over.items():
         if section not in _SECTIONS:
@@ -464,6 +465,7 @@ __all__ = [
     "RunConfig",
     "from_dict",
     "load_toml",
+    "merge_overrides",
     "read_toml",
     "dump_toml",
     "resolve_path",

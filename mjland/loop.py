@@ -118,6 +118,7 @@ def land(
     traj = Trajectory(n_max)
     outcome, fault_reason, touchdown_speed = "timeout", None, None
     scene = Scene(config)
+    sensor = None
     recording = rec_path is not None
     rec_options = (
         {"config_text": dump_toml(config), "image_every": config.sensor.frame_divisor} if rec_path else {}
@@ -181,7 +182,7 @@ def land(
     finally:
         bar.close()
         scene.close()
-        close = getattr(locals().get("sensor"), "close", None)
+        close = getattr(sensor, "close", None)
         if close is not None:
             close()
 

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from mjland.config import Config, ConfigError, read_toml
+from mjland.config import Config, ConfigError, merge_overrides, read_toml
 
 #: Drawable quantities and the config key each sets.
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -140,8 +140,7 @@ def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | Non
         if head["preset"] not in preset_names():
             raise SweepError(f"sweep.preset: got {head['preset']!r}; allowed: {', '.join(preset_names())}")
         base = load_preset(head["preset"])
-    for section, values in data.get("base", {}).items():
-        base.setdefault(section, {}).update(values)
+    base = merge_overrides(base, data.get("base", {}))
     return SweepSpec(
         n=n if n is not None else head.get("n", 200),
         seed=seed if seed is not None else head.get("seed", 0),
