@@ -1,8 +1,8 @@
 """`mjland bench sim`: microseconds per 0.01 s control step of the simulated world.
 
 One control step = the inner loop (u -> 4 thrusts) + 5 physics substeps, each
-with the ground-effect control callback (4 mj_ray casts, zeta, deck servo
-set-point). Timed in batches of steps while the vehicle hovers in ground
+mj_step1 -> ground-effect hook (4 mj_ray casts, zeta, deck servo set-point)
+-> mj_step2. Timed in batches of steps while the vehicle hovers in ground
 effect over the heaving deck; the median over batches is reported (the
 machine is shared, so the median, not the mean, is the honest figure).
 """
@@ -18,7 +18,6 @@ def bench_sim(repeats: int = 30, steps_per_repeat: int = 200) -> dict:
     import mujoco
 
     from mjland.config import Config
-    from mjland.sim import ge_callback
     from mjland.sim.scene import Scene
 
     with Scene(Config()) as scene:
@@ -30,17 +29,13 @@ def bench_sim(repeats: int = 30, steps_per_repeat: int = 200) -> dict:
             for _ in range(steps_per_repeat):
                 scene.step(0.0)
             per_step.append((time.perf_counter() - t0) / steps_per_repeat * 1e6)
-        # The same substeps with no callback: how much of a step is MuJoCo itself.
+        # The same substeps with no hook: how much of a step is MuJoCo itself.
         m, d = scene.model, scene.data
-        ge_callback.unregister(d)
-        try:
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                for _ in range(steps_per_repeat):
-                    mujoco.mj_step(m, d, scene.n_substeps)
-                bare.append((time.perf_counter() - t0) / steps_per_repeat * 1e6)
-        finally:
-            ge_callback.register(d, scene._on_substep)
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(steps_per_repeat):
+                mujoco.mj_step(m, d, scene.n_substeps)
+            bare.append((time.perf_counter() - t0) / steps_per_repeat * 1e6)
         substeps = scene.n_substeps
     return {
         "physics_step_us": round(statistics.median(per_step), 2),

@@ -4,13 +4,16 @@
 
 One ``Scene`` owns one MjModel/MjData. ``step(u)`` runs one control period:
 the inner loop turns ``u`` into four rotor thrust commands (held over the
-period), then MuJoCo runs the physics substeps; at every substep the control
-callback (``ge_callback``: installed only during the step, routed by MjData)
-casts ``mj_ray`` straight down (world -z) from each rotor site, excluding the
-vehicle's own body, and sets that rotor's actuator gain to zeta(height). So
+period), then MuJoCo runs the physics substeps; every substep is MuJoCo's own
+split step, ``mj_step1`` (positions, velocities, sensors) -> our substep
+hook -> ``mj_step2`` (actuation, acceleration, integration), which is exactly
+where MuJoCo calls ``mjcb_control`` inside ``mj_step``, without a process-wide
+callback. The hook casts ``mj_ray`` straight down (world -z) from each rotor
+site, excluding the vehicle's own body, and sets that rotor's actuator gain to
+zeta(height). So
 ``ctrl`` stays the out-of-ground-effect thrust command (limited to 0..13 N
 like the motor) and the force MuJoCo applies is zeta x ctrl (the yaw reaction
-torque scales alike). The same callback moves the deck servo's set-point
+torque scales alike). The same hook moves the deck servo's set-point
 along the heave profile (second-order hold within the period, with a
 ``m a + kv v`` force feedforward) and records the first foot-deck contact and
 the relative vertical speed at that substep.
@@ -31,7 +34,6 @@ import numpy as np
 
 from mjland.config import Config, ConfigError, resolve_path
 from mjland.errors import InputError
-from mjland.sim import ge_callback
 from mjland.sim.ground_effect import RotorGeometry, make_factor_function
 from mjland.sim.platform import heave_profile
 from mjland.sim.vehicle import InnerLoop, VehicleParams, quat_to_rpy
@@ -81,6 +83,12 @@ class Scene:
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.n_substeps = substeps_per_control(config.scene.control_dt_s, m.opt.timestep)
+        if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+            raise SceneModelError(
+                "scene.model_path: the model's integrator is RK4, which MuJoCo cannot split into "
+                "mj_step1/mj_step2 (the ground-effect hook runs between them); use implicitfast, "
+                "implicit or Euler"
+            )
         self._ids(m)
         self.profile = heave_profile(config.platform, z0_m=self.deck_rest_surface_z_m)
         self.geometry = self._rotor_geometry(m)
@@ -90,7 +98,7 @@ class Scene:
         self.vehicle_params = self._vehicle_params(m)
         self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle)
         self._tipover_cos = math.cos(math.radians(config.vehicle.tipover_deg))
-        # Per-substep state written by the callback (preallocated: no per-step allocation),
+        # Per-substep state written by the substep hook (preallocated: no per-step allocation),
         # and views into MjData/MjModel memory (valid for the data's lifetime).
         d = self.data
         self._heights = [math.inf] * 4  # plain lists: cheaper to replace than numpy writes
@@ -113,7 +121,6 @@ class Scene:
         self._vz_idx = self._free_dof + 2
         self._ref = (0.0, self.profile.z0_m, 0.0, 0.0)  # (t_k, z, v, a) of the deck profile
         self._closed = False
-        ge_callback.register(self.data, self._on_substep)
         self.reset(3.0, 0.0)
 
     # ---- construction helpers -------------------------------------------------
@@ -232,17 +239,14 @@ class Scene:
     def forward(self) -> None:
         """Recompute derived quantities (and the rotor rays) after the state was edited by hand."""
         self._check_open()
-        ge_callback.acquire()
-        try:
-            mujoco.mj_forward(self.model, self.data)
-        finally:
-            ge_callback.release()
+        m, d = self.model, self.data
+        mujoco.mj_forward(m, d)  # poses for the rays
+        self._on_substep(m, d)  # gains and servo set-point at this state
+        mujoco.mj_forward(m, d)  # forces and accelerations with them
 
     def close(self) -> None:
-        """Release this Scene's slot in the global control callback (idempotent)."""
-        if not self._closed:
-            ge_callback.unregister(self.data)
-            self._closed = True
+        """Mark the Scene closed: later steps raise (idempotent; MuJoCo frees its memory itself)."""
+        self._closed = True
 
     def __enter__(self) -> Scene:
         return self
@@ -265,6 +269,12 @@ class Scene:
         """One control period: inner loop u -> thrusts, then n_substeps physics steps with ground effect."""
         if self._closed:
             self._check_open()
+        if mujoco.get_mjcb_control() is not None:
+            raise RuntimeError(
+                "mujoco's global control callback (mujoco.set_mjcb_control) is set by other code; "
+                "MuJoCo would call it inside this Scene's physics too. Clear it with "
+                "mujoco.set_mjcb_control(None)."
+            )
         if not math.isfinite(u_mps2):
             if self._outcome is None:
                 self._outcome = "fault"
@@ -280,12 +290,12 @@ class Scene:
         if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
             self._ref = (t, *self.profile.state(t))
         m = self.model
-        ge_callback.acquire()
-        try:
-            mujoco.mj_step(m, d, self.n_substeps)
-        finally:
-            ge_callback.release()
-        # mj_step leaves xpos/xquat/geom/site/camera poses at the start of the last substep;
+        step1, step2, hook = mujoco.mj_step1, mujoco.mj_step2, self._on_substep
+        for _ in range(self.n_substeps):
+            step1(m, d)
+            hook(m, d)
+            step2(m, d)
+        # mj_step2 leaves xpos/xquat/geom/site/camera poses at the start of the last substep;
         # bring them to the integrated qpos so getters and renders match d.time.
         mujoco.mj_kinematics(m, d)
         mujoco.mj_camlight(m, d)
@@ -299,7 +309,7 @@ class Scene:
             self._outcome = self._check_end()
 
     def _on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        """mjcb_control: ground effect per rotor, deck servo set-point, first foot-deck contact."""
+        """Between mj_step1 and mj_step2: ground effect per rotor, deck servo set-point, first contact."""
         # Plain Python floats and one slice write per array: this runs 5 times per control step.
         ray = mujoco.mj_ray
         quad = self._quad
