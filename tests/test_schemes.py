@@ -130,10 +130,9 @@ def test_first_step_has_no_prediction_and_runs_are_deterministic(model):
     assert fresh_a == fresh_b  # a new controller per landing: exactly repeatable
     first.reset()
     again = run(first)
-    # After a reset OSQP's data are re-sent, but its matrix updates rescale in place:
-    # rounding (1e-14 seen) may differ, never the events.
-    np.testing.assert_allclose(again[0], fresh_a[0], atol=1e-9)
-    assert again[1:] == fresh_a[1:]
+    # A reset sets OSQP up afresh: the same bits as a new controller (re-sending the
+    # data into the old solver left its rescaled copies 1e-14 off).
+    assert again == fresh_a
     first.reset()
     first.step(xs[0])
     assert math.isnan(first.last.x_predicted) and math.isnan(first.last.prediction_error)

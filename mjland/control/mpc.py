@@ -188,15 +188,8 @@ class KoopmanMPC:
         hessian.data[:] = self._p_data
         self._f = self._gradient()
         self._write_input_gradient()
-        self._osqp = _Solver(
-            hessian,
-            self._f,
-            a_mat,
-            self._l,
-            self._u,
-            self.settings.as_kwargs(),
-            use_public_api=self.settings.use_public_api,
-        )
+        self._p_csc, self._a_csc = hessian, a_mat  # the sparsity, for a fresh setup on reset
+        self._osqp = self._setup_solver()
         self._shift_index = self._build_shift_index()
         self._model_dirty = False
         self._cost_dirty = False
@@ -526,16 +519,29 @@ class KoopmanMPC:
         return out
 
     def reset_warm_start(self) -> None:
-        """Forget the stored solution: the next solve starts from zero with the initial rho.
+        """Forget the stored solution: a fresh OSQP setup with the current model's numbers.
 
-        With this a reset controller repeats a run exactly: OSQP otherwise starts from
-        its last iterate and its last adapted rho, and every matrix update unscales and
-        rescales its stored P and q, which drift by rounding; so all data are re-sent.
+        With this a reset controller repeats a run exactly. OSQP keeps state that no
+        update call restores (its last iterate and adapted rho, and scaled copies of
+        P, q, A that every matrix update unscales and rescales, drifting by rounding:
+        a re-sent problem solved 1e-14 off the fresh one), so nothing is reused.
         """
         self._last_w = self._last_y = None
-        self._osqp.reload(self._p_data, self._f, self._a_data, self._l, self._u)
+        self._osqp = self._setup_solver()
         self._model_dirty = False
-        self._osqp.restart(np.zeros(self.n_var), np.zeros(self.n_con), self.settings.rho)
+
+    def _setup_solver(self) -> _Solver:
+        self._p_csc.data[:] = self._p_data
+        self._a_csc.data[:] = self._a_data
+        return _Solver(
+            self._p_csc,
+            self._f,
+            self._a_csc,
+            self._l,
+            self._u,
+            self.settings.as_kwargs(),
+            use_public_api=self.settings.use_public_api,
+        )
 
 
 class _Solver:
@@ -587,23 +593,6 @@ class _Solver:
             self.raw.warm_start(x, y)
         else:
             self.public.warm_start(x=x, y=y)
-
-    def reload(self, p_data, q, a_data, l, u) -> None:  # noqa: E741
-        """Re-send every number of the problem (same sparsity): undoes rounding drift."""
-        if self.raw is not None:
-            self.raw.update_data_mat(P_x=p_data, P_i=None, A_x=a_data, A_i=None)
-            self.raw.update_data_vec(q=q, l=l, u=u)
-        else:
-            self.public.update(Px=p_data, Ax=a_data)
-            self.public.update(q=q, l=l, u=u)
-
-    def restart(self, x: np.ndarray, y: np.ndarray, rho: float) -> None:
-        """Iterate and step size back to a known start (determinism after a reset)."""
-        if self.raw is not None:
-            self.raw.update_rho(rho)
-        else:
-            self.public.update_settings(rho=rho)
-        self.warm_start(x, y)
 
     def solve(self):
         """``(status_val, status, iterations, x, y)``; x, y are fresh arrays."""
