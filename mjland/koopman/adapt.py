@@ -116,7 +116,9 @@ class WindowedAdaptation:
         self.structure = structure
         # The default form has a closed-form update (``_update_input_affine``).
         self._lean = structure == "input_affine" and weighting == "wls" and split == "state_first"
-        self._slot_index = np.arange(window)
+        # Age of every ring slot (0 = newest) for each position of the write head.
+        slots = np.arange(window)
+        self._ages_by_head = [(head - 1 - slots) % window for head in range(window)]
         self.b_bounds = None if b_bounds is None else (float(b_bounds[0]), float(b_bounds[1]))
         self.window = window
         self.forgetting = float(forgetting)
@@ -143,15 +145,20 @@ class WindowedAdaptation:
             raise ValueError(f"adaptation constant_index: {ci} is outside the lifted dimension {q}")
         if q != self._q:
             self._q = q
-            self._A = np.empty((q, q))
-            self._B = np.empty((q, 1))
+            # [A | B] in one array, A and B views of it: the closed-form update's
+            # errors are one product ``[z_prev | u] @ [A | B]^T``.
+            self._AB = np.empty((q, q + 1))
+            self._A = self._AB[:, :q]
+            self._B = self._AB[:, q:]
             self._A_ro = self._A.view()
             self._A_ro.flags.writeable = False
             self._B_ro = self._B.view()
             self._B_ro.flags.writeable = False
-            self._z_prev = np.empty((self.window, q))
-            self._u_prev = np.empty(self.window)
-            self._z = np.empty((self.window, q))
+            # The window's ring of samples, one row each: [z_{j-1} | u_{j-1} | z_j].
+            self._ring = np.empty((self.window, 2 * q + 1))
+            self._z_prev = self._ring[:, :q]
+            self._u_prev = self._ring[:, q]
+            self._z = self._ring[:, q + 1 :]
             self._b_at = np.empty((self.window, q))  # "constant_scaled": B of each sample
             self._s_at = np.empty(self.window)  # "constant_scaled": scale of each sample
         self._A[...] = a
@@ -311,51 +318,54 @@ class WindowedAdaptation:
         ``c = nu^age`` (weighted ones), ``u_perp = u_w - (u_w.c / c.c) c``,
         ``dB = E_w u_perp / |u_perp|^2`` if ``|u_perp| > rcond scale``, then
         ``dA[:, ci] = (E_w - dB u_w) c / c.c``. Same answer as the generic path
-        (tested to 1e-12) without its ~40 small-array operations per update.
+        (tested to 1e-12) in a dozen array operations instead of some forty: the
+        weights scale whole ring rows, and the weighted errors are one product
+        ``E_w = Z_w - [Zp_w | u_w] [A | B]^T``.
         """
-        q, ci, w = self._q, self.constant_index, self.window
-        ages = (self._head - 1 - self._slot_index) % w  # age of every ring slot (0 = newest)
-        z_prev, u_prev, z = self._z_prev, self._u_prev, self._z
-        if n < w:  # unused slots hold no sample (uninitialised memory): leave them out
+        q, ci = self._q, self.constant_index
+        ages = self._ages_by_head[self._head]
+        ring = self._ring
+        if n < self.window:  # unused slots hold no sample (uninitialised memory): leave them out
             used = ages < n
-            ages, z_prev, u_prev, z = ages[used], z_prev[used], u_prev[used], z[used]
-        wv = self._age_weights[ages]
-        errors = z - z_prev @ self._A.T - np.outer(u_prev, self._B[:, 0])  # (n, q)
-        errors[:, ci] = 0.0
-        if not (np.isfinite(errors).all() and np.isfinite(z_prev).all() and np.isfinite(u_prev).all()):
+            ages, ring = ages[used], ring[used]
+        weighted = ring * self._age_weights[ages][:, None]  # each sample row times nu^age
+        e_w = weighted[:, q + 1 :] - weighted[:, : q + 1] @ self._AB.T  # (n, q)
+        if not np.isfinite(e_w).all():  # a non-finite sample makes its error non-finite
             return skip("skipped: non-finite samples in the window")
-        c = wv * z_prev[:, ci]  # the weighted constant observable
-        u_w = wv * u_prev
-        e_w = errors * wv[:, None]
+        e_w[:, ci] = 0.0
+        c = weighted[:, ci]  # the weighted constant observable
+        u_w = weighted[:, q]
         cc = float(c @ c)
+        uc = float(u_w @ c)
         s0 = math.sqrt(cc)
         scale = max(s0, math.sqrt(float(u_w @ u_w)))
         if not scale > 0.0:
             return skip("skipped: the window's regressors are all zero (rank 0)")
-        rank = 0
-        d_b = np.zeros(q)
-        u_perp = u_w
-        if s0 > self.rcond * scale:
-            rank = 1
-            u_perp = u_w - (float(u_w @ c) / cc) * c
+        tol = self.rcond * scale
+        has_c = s0 > tol
+        rank = 1 if has_c else 0
+        u_perp = u_w - (uc / cc) * c if has_c else u_w
         norm2 = float(u_perp @ u_perp)
-        if math.sqrt(norm2) > self.rcond * scale:
+        d_b = None
+        if math.sqrt(norm2) > tol:
             d_b = (u_perp @ e_w) / norm2
             rank += 1
         if rank == 0:
             return skip("skipped: the window's regressors are all zero (rank 0)")
         if rank < self.min_rank:
             return skip(f"skipped: window rank {rank} < min_rank {self.min_rank}", rank)
-        d_c = ((c @ e_w) - d_b * float(u_w @ c)) / cc if s0 > self.rcond * scale else np.zeros(q)
-        if not (np.all(np.isfinite(d_b)) and np.all(np.isfinite(d_c))):
+        if d_b is None:
+            d_b = np.zeros(q)
+        d_c = ((c @ e_w) - d_b * uc) / cc if has_c else np.zeros(q)
+        if not math.isfinite(float(d_b.sum()) + float(d_c.sum())):
             return skip("skipped: the correction is not finite", rank)
+        b_row = self._B[0, 0]
         if self.b_bounds is not None:
-            b0 = self._B[0, 0] + d_b[0]
-            d_b[0] = min(max(b0, self.b_bounds[0]), self.b_bounds[1]) - self._B[0, 0]
-        d_a = np.zeros((q, q))
-        d_a[:, ci] = d_c
+            d_b[0] = min(max(b_row + d_b[0], self.b_bounds[0]), self.b_bounds[1]) - b_row
         self._A[:, ci] += d_c
         self._B[:, 0] += d_b
+        d_a = np.zeros((q, q))
+        d_a[:, ci] = d_c
         return AdaptResult(True, f"applied: window of {n} samples, rank {rank} of {q + 1}", d_a,
                            d_b.reshape(q, 1), rank, n)
 
