@@ -15,6 +15,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from tqdm import tqdm
+
 from mjland.config import Config, dump_toml, resolve_path
 from mjland.interfaces import StepRecord
 from mjland.metrics import compute_metrics
@@ -47,8 +49,6 @@ def _load_model(config: Config):
 
 
 def _progress(enabled: bool | None, total_s: float):
-    from tqdm import tqdm
-
     # disable=None: tqdm shows the bar on a terminal and stays quiet otherwise.
     return tqdm(
         total=round(total_s, 2),

@@ -129,3 +129,34 @@ def test_context_manager_closes():
         s.step(0.0)
     with pytest.raises(RuntimeError, match="closed"):
         s.step(0.0)
+
+
+def test_textures_are_visual_only_the_physics_bits_are_the_same():
+    from mjland.config import Config
+    from mjland.sim.scene import Scene
+
+    cfg = Config()
+    with Scene(cfg, textures=True) as a, Scene(cfg, textures=False) as b:
+        assert a.textured and not b.textured
+        deck = [i for i in range(a.model.ntex) if a.model.tex_width[i] == 1024]
+        assert deck and b.model.tex_width[deck[0]] == 8  # the PNG really was left out
+        for s in (a, b):
+            s.reset(0.6, -0.3)
+        for k in range(120):
+            u = 0.4 * np.sin(0.05 * k)
+            a.step(u, (0.01, -0.02))
+            b.step(u, (0.01, -0.02))
+        assert np.array_equal(a.data.qpos, b.data.qpos) and np.array_equal(a.data.qvel, b.data.qvel)
+
+
+def test_scene_loads_textures_only_for_the_vision_sensor_and_the_camera_refuses_without():
+    from mjland.config import Config
+    from mjland.sim.scene import Scene
+    from mjland.vision.sensors import VisionSensor
+
+    with Scene(Config()) as s:
+        assert not s.textured
+        with pytest.raises(ValueError, match="without textures"):
+            VisionSensor(s, Config().sensor, 0.01)
+    with Scene(Config().with_overrides({"sensor": {"kind": "vision"}})) as s:
+        assert s.textured

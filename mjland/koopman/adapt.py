@@ -246,10 +246,9 @@ class WindowedAdaptation:
         if q == 0:
             raise RuntimeError("WindowedAdaptation.update: call reset(A, B) first")
         n = self._count
-        zeros_a, zeros_b = np.zeros((q, q)), np.zeros((q, 1))
 
         def skip(reason: str, rank: int = 0) -> AdaptResult:
-            return AdaptResult(False, reason, zeros_a, zeros_b, rank, n)
+            return AdaptResult(False, reason, np.zeros((q, q)), np.zeros((q, 1)), rank, n)
 
         if n == 0:
             return skip("skipped: no samples in the window")

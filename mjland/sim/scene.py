@@ -47,8 +47,14 @@ class SceneModelError(InputError):
     """The scene's MJCF file is missing, malformed, or lacks a part mjland needs."""
 
 
-def load_model(path: str | Path) -> mujoco.MjModel:
-    """Compile the MJCF scene, with an error naming the file and what is wrong."""
+def load_model(path: str | Path, textures: bool = True) -> mujoco.MjModel:
+    """Compile the MJCF scene, with an error naming the file and what is wrong.
+
+    ``textures=False`` swaps every file texture for an 8 x 8 flat one before
+    compiling: decoding the deck's 1024 x 1024 PNG is 15 ms of a 270 ms synthetic
+    landing, and nothing looks at it when no camera renders. Physics are identical
+    (textures are visual only; a test checks the bits).
+    """
     p = Path(path)
     if not p.is_file():
         raise SceneModelError(
@@ -56,7 +62,15 @@ def load_model(path: str | Path) -> mujoco.MjModel:
             "in the mjland repository)"
         )
     try:
-        return mujoco.MjModel.from_xml_path(str(p))
+        if textures:
+            return mujoco.MjModel.from_xml_path(str(p))
+        spec = mujoco.MjSpec.from_file(str(p))
+        for tex in spec.textures:
+            if tex.file:
+                tex.file = ""
+                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
+                tex.width = tex.height = 8
+        return spec.compile()
     except ValueError as exc:
         raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
 
@@ -77,9 +91,11 @@ class Scene:
 
     camera_name = CAMERA_NAME
 
-    def __init__(self, config: Config):
+    def __init__(self, config: Config, textures: bool | None = None):
+        """``textures``: load the model's image textures (for a camera); None = iff the vision sensor."""
         self.config = config
-        self.model = load_model(resolve_path(config.scene.model_path))
+        self.textured = config.sensor.kind == "vision" if textures is None else bool(textures)
+        self.model = load_model(resolve_path(config.scene.model_path), textures=self.textured)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.n_substeps = substeps_per_control(config.scene.control_dt_s, m.opt.timestep)

@@ -65,6 +65,11 @@ class VisionSensor:
     ):
         from mjland.vision.camera import Camera
 
+        if not getattr(scene, "textured", True):
+            raise ValueError(
+                "VisionSensor: the Scene was built without textures (Scene(config, textures=False), "
+                "or a config whose sensor.kind is not 'vision'): the camera would see a blank deck"
+            )
         self.config = config
         self.control_dt_s = float(control_dt_s)
         self.camera = Camera(scene.model, config.width, config.height)
