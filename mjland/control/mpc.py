@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import osqp
@@ -49,9 +50,8 @@ R_SCALINGS = ("none", "input_gain")
 INPUT_REFERENCES = ("zero", "steady")
 
 
-@dataclass(frozen=True)
-class MPCSolution:
-    """One solve: ``ok`` only for OSQP status 'solved' with a finite solution."""
+class MPCSolution(NamedTuple):
+    """One solve: ``ok`` only for OSQP status 'solved' with a finite solution (a tuple: cheap)."""
 
     ok: bool
     status: str
@@ -383,7 +383,9 @@ class KoopmanMPC:
         ci = self.constant_index
         if ci is None:
             return
-        row_ok = A[ci, ci] == 1.0 and float(np.abs(A[ci]).sum()) == 1.0 and B[ci, 0] == 0.0
+        unit_row = [0.0] * self.q_dim
+        unit_row[ci] = 1.0
+        row_ok = A[ci].tolist() == unit_row and B[ci, 0] == 0.0
         if not row_ok:
             raise ValueError(
                 f"KoopmanMPC: observable {ci} is constant, so row {ci} of A must be e_{ci} and "
@@ -441,10 +443,12 @@ class KoopmanMPC:
         """
         q = self.q_dim
         A = np.asarray(A, dtype=float)
-        B = np.asarray(B, dtype=float).reshape(q, -1) if np.size(B) == q else np.asarray(B)
+        B = np.asarray(B, dtype=float)
+        if B.size == q:
+            B = B.reshape(q, 1)
         if A.shape != (q, q) or B.shape != (q, 1):
             raise ValueError(f"KoopmanMPC.update_model: A must be ({q}, {q}) and B ({q}, 1)")
-        if not math.isfinite(float(A.sum()) + float(B.sum())):
+        if not math.isfinite(A.sum() + B.sum()):
             raise ValueError("KoopmanMPC.update_model: A and B must be finite")
         self._check_constant_row(A, B)
         self._write_model_values(A, B)
@@ -467,7 +471,8 @@ class KoopmanMPC:
         non-finite solution gives ``ok=False`` with the status in words.
         """
         qf, b = self.q_free, self.horizon
-        if np.shape(z0) != (self.q_dim,) or not math.isfinite(float(np.sum(z0))):
+        z0 = np.asarray(z0, dtype=float)
+        if z0.shape != (self.q_dim,) or not math.isfinite(float(z0.sum())):
             return self._failed("non-finite or mis-shaped initial state", 0, math.nan)
         zf0 = z0[self._free]
         x0 = float(self._c_free @ zf0) + self._c_const

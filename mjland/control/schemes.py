@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -51,9 +52,8 @@ LOG_H_RATIO_CLIP = (-8.0, 8.0)  # exp(8) ~ 3000: far outside any landing, only a
 HOVER_U_MPS2 = 0.0
 
 
-@dataclass(frozen=True)
-class StepInfo:
-    """What one controller step did and saw (for the recorder and the metrics)."""
+class StepInfo(NamedTuple):
+    """What one controller step did and saw (for the recorder and the metrics; a tuple: cheap)."""
 
     adapted: bool  # an adaptation update was applied at this step
     solved: bool  # the MPC was solved successfully at this step

@@ -49,6 +49,9 @@ class ControlTrigger:
         self._z_ref = np.zeros(self.q_dim)
         self._A = np.eye(self.q_dim)
         self._B = np.zeros((self.q_dim, 1))
+        self._b = self._B[:, 0]  # a view
+        self._e = np.empty(self.q_dim)
+        self._e_next = np.empty(self.q_dim)
         self._precompute()
         self.reset()
 
@@ -56,13 +59,15 @@ class ControlTrigger:
 
     def set_model(self, A: np.ndarray, B: np.ndarray) -> None:  # noqa: N803
         """The current ``Ahat_k, Bhat_k`` (after an adaptation): rebuilds ``M_k``."""
-        if np.shape(A) != (self.q_dim, self.q_dim) or np.size(B) != self.q_dim:
+        A = np.asarray(A, dtype=float)  # noqa: N806
+        B = np.asarray(B, dtype=float)  # noqa: N806
+        if A.shape != (self.q_dim, self.q_dim) or B.size != self.q_dim:
             raise ValueError(
                 f"ControlTrigger.set_model: A must be {self.q_dim}x{self.q_dim} and B {self.q_dim}x1, "
-                f"got {np.shape(A)} and {np.shape(B)}"
+                f"got {A.shape} and {B.shape}"
             )
         self._A[...] = A
-        self._B.reshape(-1)[...] = np.reshape(B, -1)
+        self._b[...] = B.reshape(-1)
         self._precompute()
 
     def set_reference(self, z_ref: np.ndarray) -> None:
@@ -81,8 +86,6 @@ class ControlTrigger:
 
     def _precompute(self):
         self._d = self._A @ self._z_ref - self._z_ref
-        self._e = np.empty(self.q_dim)
-        self._e_next = np.empty(self.q_dim)
 
     # -- eq. (Control Trigger) -------------------------------------------------------
 
@@ -97,7 +100,7 @@ class ControlTrigger:
         e, e_next, Q = self._e, self._e_next, self.Q
         np.subtract(z, self._z_ref, out=e)
         np.matmul(self._A, e, out=e_next)
-        e_next += self._B[:, 0] * u
+        e_next += self._b * u
         e_next += self._d
         if self._q_scalar is not None:  # Q = q I (the paper's Q = 100 I): skip two products
             return self._q_scalar * float(e_next @ e_next - (1.0 - self.alpha) * (e @ e))

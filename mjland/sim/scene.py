@@ -117,9 +117,8 @@ class Scene:
         # Per-substep state written by the substep hook (preallocated: no per-step allocation),
         # and views into MjData/MjModel memory (valid for the data's lifetime).
         d = self.data
-        self._heights = [math.inf] * 4  # plain lists: cheaper to replace than numpy writes
+        self._heights = [-1.0] * 4  # mj_ray distances (-1: nothing below); plain lists, cheap
         self._factors = [1.0] * 4
-        self._geomid = np.zeros(1, dtype=np.int32)
         self._gain = m.actuator_gainprm[:, 0]
         self._ctrl = d.ctrl
         self._qvel = d.qvel
@@ -329,14 +328,11 @@ class Scene:
         # Plain Python floats and one slice write per array: this runs 5 times per control step.
         ray = mujoco.mj_ray
         quad = self._quad
-        geomid = self._geomid
-        inf = math.inf
-        heights = [ray(m, d, p, _DOWN, None, 1, quad, geomid) for p in self._rotor_xpos]
-        heights = [z if z >= 0.0 else inf for z in heights]
+        heights = [ray(m, d, p, _DOWN, None, 1, quad, None) for p in self._rotor_xpos]
         self._heights = heights
         if self._ge_enabled:
             factor = self._factor
-            factors = [factor(z) for z in heights]
+            factors = [factor(z) if z >= 0.0 else 1.0 for z in heights]  # -1: no surface below
             self._factors = factors
             self._gain[self._rotor_ctrl] = factors
         t_k, z_k, v_k, a_k = self._ref
@@ -492,7 +488,7 @@ class Scene:
     @property
     def rotor_heights_m(self) -> np.ndarray:
         """Per-rotor height above the surface straight below (mj_ray; inf if none) (4,)."""
-        return np.array(self._heights)
+        return np.array([z if z >= 0.0 else math.inf for z in self._heights])
 
     @property
     def ground_effect_factors(self) -> np.ndarray:
