@@ -148,7 +148,7 @@ def land(
                     hdot_rel_mps=scene.height_rate_mps,
                     gear_clearance_m=scene.gear_clearance_m,
                     u_mps2=u,
-                    vehicle_z_m=float(scene.vehicle_position[2]),
+                    vehicle_z_m=scene.vehicle_z_m,
                     deck_z_m=scene.deck_height_m,
                     ground_effect_factor=scene.ground_effect_factor,
                     heave_tracking_error_m=scene.heave_tracking_error_m,

@@ -129,6 +129,11 @@ class Scene:
         # Live views of MuJoCo's bad-qpos/qvel/qacc warning counters (MuJoCo resets the
         # state itself on these, so a finite state alone would hide the fault).
         self._bad_warnings = [d.warning[i] for i in self._warn_bad]
+        # Per-step getters read these row views (plain float reads, no fancy indexing).
+        self._foot_xpos = [d.geom_xpos[g] for g in self._feet]
+        self._quad_xpos = d.xpos[self._quad]
+        self._quad_xmat = d.xmat[self._quad]
+        self._deck_xpos = d.site_xpos[self._deck_site]
         self._qpos = d.qpos
         f = self._free_qpos
         self._quat_view = d.qpos[f + 3 : f + 7]
@@ -296,8 +301,8 @@ class Scene:
                 self._fault_reason = f"non-finite command u = {u_mps2!r}"
             return
         d = self.data
-        thrusts = self.inner_loop.command(
-            float(u_mps2), self._quat_view, self._gyro_view, ventral_flow
+        thrusts = self.inner_loop.command(  # plain floats: numpy scalar arithmetic is ~3x slower
+            float(u_mps2), self._quat_view.tolist(), self._gyro_view.tolist(), ventral_flow
         )
         self._thrust_cmd[:] = thrusts
         self._ctrl[self._rotor_ctrl] = thrusts
@@ -367,7 +372,7 @@ class Scene:
             return "fault"
         if self._touchdown_time_s is not None:
             return "touchdown"
-        _, x, y, _ = self._quat_view
+        _, x, y, _ = self._quat_view.tolist()
         if 1.0 - 2.0 * (x * x + y * y) < self._tipover_cos:
             return "tipover"
         return None
@@ -423,6 +428,11 @@ class Scene:
         return self.data.xpos[self._quad].copy()
 
     @property
+    def vehicle_z_m(self) -> float:
+        """World z of the quad body origin (= the camera) (m)."""
+        return float(self._quad_xpos[2])
+
+    @property
     def vehicle_quat(self) -> np.ndarray:
         """Vehicle orientation quaternion (w, x, y, z), body to world (4,)."""
         return self.data.xquat[self._quad].copy()
@@ -436,12 +446,13 @@ class Scene:
     @property
     def height_m(self) -> float:
         """h: camera height above the deck surface straight below it (m)."""
-        return float(self.data.xpos[self._quad, 2] - self.data.site_xpos[self._deck_site, 2])
+        return float(self._quad_xpos[2] - self._deck_xpos[2])
 
     @property
     def height_rate_mps(self) -> float:
         """hdot: rate of h, camera vertical velocity relative to the deck (m/s, + up)."""
-        return float(self.data.qvel[self._free_dof + 2] - self.data.qvel[self._heave_dof])
+        v = self._qvel
+        return float(v[self._vz_idx] - v[self._heave_dof])
 
     @property
     def true_flow(self) -> float:
@@ -451,18 +462,17 @@ class Scene:
     @property
     def true_ventral_flow(self) -> tuple[float, float]:
         """Lateral camera velocity over h in image axes (u = body +x, v = body -y) (1/s)."""
-        d = self.data
         f = self._free_dof
-        rot = d.xmat[self._quad].reshape(3, 3)
-        v_body = rot.T @ d.qvel[f : f + 3]
+        vx, vy, vz = self._qvel[f : f + 3].tolist()
+        r = self._quad_xmat.tolist()  # body-to-world, row-major: v_body = R^T v
         h = self.height_m
-        return float(v_body[0] / h), float(-v_body[1] / h)
+        return (r[0] * vx + r[3] * vy + r[6] * vz) / h, -(r[1] * vx + r[4] * vy + r[7] * vz) / h
 
     @property
     def gear_clearance_m(self) -> float:
         """Lowest foot point above the deck surface (m); 0 or less in contact."""
-        d = self.data
-        return float(d.geom_xpos[self._feet, 2].min() - self._foot_radius - self.deck_height_m)
+        lowest = min(p[2] for p in self._foot_xpos)
+        return float(lowest - self._foot_radius - self._deck_xpos[2])
 
     @property
     def attitude_rpy(self) -> np.ndarray:
