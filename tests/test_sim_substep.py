@@ -96,7 +96,6 @@ def test_foreign_control_callback_is_refused_not_run_inside_our_physics(make_sce
 
 
 def test_rk4_model_is_refused_with_the_field_named(tmp_path):
-    from pathlib import Path
 
     from mjland.config import Config
     from mjland.paths import MODELS_DIR

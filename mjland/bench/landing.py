@@ -2,12 +2,16 @@
 
 Each landing runs in a fresh subprocess so its peak resident memory is its own
 (``ru_maxrss`` of the child) and nothing warmed up by another run is shared.
+The synthetic landing takes a third of a second and this machine is shared, so
+its real-time factor is the median of five such cold landings (their spread is
+reported beside it); the vision landing (~6 s) runs once.
 """
 
 from __future__ import annotations
 
 import json
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -48,15 +52,24 @@ def _landing(sensor: str, record: bool) -> dict:
     return res
 
 
-def bench_landing(quick: bool = False) -> dict:
+def bench_landing(quick: bool = False, synthetic_repeats: int | None = None) -> dict:
     """Real-time factors of a full default landing: synthetic without recording, vision with."""
+    repeats = synthetic_repeats if synthetic_repeats is not None else (1 if quick else 5)
+    if repeats < 1:
+        raise ValueError(f"synthetic_repeats: must be >= 1, got {repeats}")
     vis = _landing("vision", record=True)  # first, so RUSAGE_CHILDREN's maximum is its own
-    syn = _landing("synthetic", record=False)
+    syn = [_landing("synthetic", record=False) for _ in range(repeats)]
+    rtf = [r["sim_time_s"] / r["wall_time_s"] for r in syn]
     return {
-        "rtf_synthetic": syn["sim_time_s"] / syn["wall_time_s"],
+        "rtf_synthetic": statistics.median(rtf),
+        "rtf_synthetic_min": min(rtf),
+        "rtf_synthetic_max": max(rtf),
+        "rtf_synthetic_runs": repeats,
         "rtf_vision": vis["sim_time_s"] / vis["wall_time_s"],
-        "synthetic_outcome": syn["outcome"],
-        "synthetic_touchdown_speed_mps": syn["touchdown_speed_mps"],
+        # Cold landings from one config are bit-for-bit repeats: same outcome and speed.
+        "synthetic_runs_identical": len({(r["outcome"], r["touchdown_speed_mps"]) for r in syn}) == 1,
+        "synthetic_outcome": syn[-1]["outcome"],
+        "synthetic_touchdown_speed_mps": syn[-1]["touchdown_speed_mps"],
         "vision_outcome": vis["outcome"],
         "vision_touchdown_speed_mps": vis["touchdown_speed_mps"],
         "vision_recording_mb": vis["recording_mb"],

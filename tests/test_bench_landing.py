@@ -1,0 +1,30 @@
+"""`mjland bench sim`'s landing figures: a real cold child landing, and the median over repeats."""
+
+import pytest
+
+from mjland.bench import landing
+
+
+def test_a_cold_synthetic_child_landing_reports_its_times():
+    res = landing._landing("synthetic", record=False)
+    assert res["outcome"] == "touchdown" and res["touchdown_speed_mps"] <= 0.1
+    assert res["sim_time_s"] > 5.0 and 0.0 < res["wall_time_s"] < res["sim_time_s"]
+    assert res["recording_mb"] is None  # no recording asked for
+
+
+def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
+    walls = iter([2.0, 0.5, 0.25, 0.2, 1.0, 0.1])  # vision first, then five synthetic
+
+    def fake(sensor, record):
+        return {"sim_time_s": 10.0, "wall_time_s": next(walls), "outcome": "touchdown",
+                "touchdown_speed_mps": 0.03, "recording_mb": 1.0 if record else None,
+                "peak_memory_mb": 100.0}
+
+    monkeypatch.setattr(landing, "_landing", fake)
+    out = landing.bench_landing()
+    assert out["rtf_vision"] == 5.0
+    assert out["rtf_synthetic"] == 40.0  # median of 20, 40, 50, 10, 100
+    assert (out["rtf_synthetic_min"], out["rtf_synthetic_max"], out["rtf_synthetic_runs"]) == (10.0, 100.0, 5)
+    assert out["synthetic_runs_identical"]
+    with pytest.raises(ValueError, match="synthetic_repeats"):
+        landing.bench_landing(synthetic_repeats=0)
