@@ -99,7 +99,7 @@ def land(
     Ctrl-C ends the run with ``outcome = "interrupted"`` and still writes everything.
     """
     from mjland.control.schemes import make_controller
-    from mjland.record import make_recorder
+    from mjland.record import import_libraries, make_recorder
     from mjland.sim.scene import Scene
     from mjland.vision.sensors import make_sensor
 
@@ -112,6 +112,8 @@ def land(
         write_atomic(out / CONFIG, dump_toml(config))
     rec_path = out / RECORDING if (out is not None and record) else None
     name = out.name if out is not None else f"{run.scheme}-{config.sensor.kind}"
+    if rec_path is not None:
+        import_libraries()  # a once-per-process import, not part of the landing's wall time
 
     wall0 = time.perf_counter()
     n_max = int(round(run.max_time_s / dt))

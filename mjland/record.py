@@ -408,6 +408,13 @@ def _seconds_to_ns(t_s: np.ndarray) -> np.ndarray:
     return np.round(np.asarray(t_s, dtype=np.float64) * 1e9).astype("timedelta64[ns]")
 
 
+def import_libraries() -> None:
+    """Import rerun and the blueprint now (~0.4 s once per process), e.g. before timing a landing."""
+    import rerun  # noqa: F401
+
+    import mjland.blueprint  # noqa: F401
+
+
 def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRecorder | NullRecorder:
     """A ``RerunRecorder`` writing ``path``, or a ``NullRecorder`` when ``path`` is None."""
     if path is None:

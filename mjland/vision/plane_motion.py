@@ -49,9 +49,10 @@ def _project(rays: np.ndarray) -> np.ndarray:
     return rays[:, :2] / rays[:, 2:3]
 
 
-def _predict(rays1: np.ndarray, w: np.ndarray, rot: np.ndarray, normal: np.ndarray) -> np.ndarray:
+def _predict(rays1: np.ndarray, w: np.ndarray, rot: np.ndarray | None, normal: np.ndarray) -> np.ndarray:
     a = rays1 @ normal
-    return _project((rays1 + np.outer(a, w)) @ rot.T)
+    moved = rays1 + np.outer(a, w)
+    return _project(moved if rot is None else moved @ rot.T)  # None: no residual rotation
 
 
 def fit_plane_motion(
@@ -82,23 +83,30 @@ def fit_plane_motion(
     rot = np.eye(3)
     w = np.zeros(3)
     ncols = 6 if fit_rotation else 3
-    for _ in range(iterations):
-        # Observations expressed in the current residual-rotation frame, z = 1.
-        o = _project(np.column_stack([obs, np.ones(npts)]) @ rot)
-        u2, v2 = o[:, 0], o[:, 1]
+
+    def system(u2, v2):
         rows_u = np.column_stack([a, np.zeros(npts), -a * u2, -u2 * Y, 1 + u2 * X, -Y])
         rows_v = np.column_stack([np.zeros(npts), a, -a * v2, -1 - v2 * Y, v2 * X, X])
-        A = np.vstack([rows_u[:, :ncols], rows_v[:, :ncols]])
-        b = np.concatenate([u2 - X, v2 - Y])
+        return np.vstack([rows_u[:, :ncols], rows_v[:, :ncols]]), np.concatenate([u2 - X, v2 - Y])
+
+    # Without a residual rotation the observations never move, nor does the system.
+    fixed = None if fit_rotation else system(obs[:, 0], obs[:, 1])
+    for _ in range(iterations):
+        if fixed is None:
+            # Observations expressed in the current residual-rotation frame, z = 1.
+            o = _project(np.column_stack([obs, np.ones(npts)]) @ rot)
+            A, b = system(o[:, 0], o[:, 1])
+        else:
+            A, b = fixed
         sw = np.sqrt(np.concatenate([wts, wts]))
         theta, *_ = np.linalg.lstsq(A * sw[:, None], b * sw, rcond=None)
         w = theta[:3]
         if fit_rotation:
             rot = rot @ rotation_from_vector(theta[3:6])
-        err_px = focal_px * np.linalg.norm(_predict(x1, w, rot, n) - obs, axis=1)
+        err_px = focal_px * np.linalg.norm(_predict(x1, w, rot if fit_rotation else None, n) - obs, axis=1)
         huber = np.where(err_px <= huber_px, 1.0, huber_px / np.maximum(err_px, 1e-12))
         wts = huber if weights is None else huber * weights
-    err_px = focal_px * np.linalg.norm(_predict(x1, w, rot, n) - obs, axis=1)
+    err_px = focal_px * np.linalg.norm(_predict(x1, w, rot if fit_rotation else None, n) - obs, axis=1)
     inliers = err_px <= 3.0 * huber_px
     res = float(np.sqrt(np.mean(err_px[inliers] ** 2))) if inliers.any() else float("inf")
     ratio = float(1.0 + n @ w)
