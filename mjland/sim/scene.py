@@ -18,75 +18,31 @@ along the heave profile (second-order hold within the period, with a
 ``m a + kv v`` force feedforward) and records the first foot-deck contact and
 the relative vertical speed at that substep.
 
-Conventions: ``height_m`` is the camera's height above the deck surface
-straight below it (the deck is a horizontal box on a vertical slide, so this
-is camera z minus deck surface z while the vehicle is over the deck);
-``height_rate_mps`` is its rate, + up; ``true_flow = hdot / h``.
+The named getters of the truth (height, flow, deck, attitude, thrusts, ...) are
+in ``mjland.sim.scene_truth``; loading the MJCF file in ``mjland.sim.model_file``.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from mjland.config import Config, ConfigError, resolve_path
+from mjland.config import Config, resolve_path
 from mjland.errors import InputError
 from mjland.sim.ground_effect import RotorGeometry, make_factor_function
+from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
 from mjland.sim.platform import heave_profile
-from mjland.sim.vehicle import InnerLoop, VehicleParams, quat_to_rpy
+from mjland.sim.scene_truth import SceneTruth
+from mjland.sim.vehicle import InnerLoop, VehicleParams
 
 CAMERA_NAME = "down"
 ROTOR_NAMES = ("fl", "fr", "rl", "rr")
 _DOWN = np.array([0.0, 0.0, -1.0])
 
 
-class SceneModelError(InputError):
-    """The scene's MJCF file is missing, malformed, or lacks a part mjland needs."""
-
-
-def load_model(path: str | Path, textures: bool = True) -> mujoco.MjModel:
-    """Compile the MJCF scene, with an error naming the file and what is wrong.
-
-    ``textures=False`` swaps every file texture for an 8 x 8 flat one before
-    compiling: decoding the deck's 1024 x 1024 PNG is 15 ms of a 270 ms synthetic
-    landing, and nothing looks at it when no camera renders. Physics are identical
-    (textures are visual only; a test checks the bits).
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise SceneModelError(
-            f"scene.model_path: model file not found: {p} (the default is models/scene.xml "
-            "in the mjland repository)"
-        )
-    try:
-        if textures:
-            return mujoco.MjModel.from_xml_path(str(p))
-        spec = mujoco.MjSpec.from_file(str(p))
-        for tex in spec.textures:
-            if tex.file:
-                tex.file = ""
-                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
-                tex.width = tex.height = 8
-        return spec.compile()
-    except ValueError as exc:
-        raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
-
-
-def substeps_per_control(control_dt_s: float, timestep_s: float) -> int:
-    """Physics substeps per control period; raises unless control_dt is a whole multiple."""
-    n = round(control_dt_s / timestep_s)
-    if n < 1 or abs(n * timestep_s - control_dt_s) > 1e-9 * max(control_dt_s, 1.0):
-        raise ConfigError(
-            f"scene.control_dt_s: {control_dt_s} s is not a whole multiple of the model's "
-            f"physics timestep {timestep_s} s; use e.g. {max(n, 1) * timestep_s:g}"
-        )
-    return n
-
-
-class Scene:
+class Scene(SceneTruth):
     """Quadrotor + heaving deck in MuJoCo; ``reset``, ``step``, ``close`` and named getters (SI units)."""
 
     camera_name = CAMERA_NAME
@@ -377,195 +333,5 @@ class Scene:
             return "tipover"
         return None
 
-    # ---- named getters ----------------------------------------------------------
-    @property
-    def camera_above_feet_m(self) -> float:
-        """Camera height above the lowest foot point with the vehicle level (m)."""
-        return float(-(self._foot_pos_body[:, 2].min() - self._foot_radius))
 
-    @property
-    def camera_fovy_deg(self) -> float:
-        """Vertical field of view of camera ``down`` (deg)."""
-        return float(self.model.cam_fovy[self._cam])
-
-    @property
-    def time_s(self) -> float:
-        """Simulated time since reset (s)."""
-        return float(self.data.time)
-
-    @property
-    def deck_height_m(self) -> float:
-        """World z of the deck surface (m)."""
-        return float(self.data.site_xpos[self._deck_site, 2])
-
-    @property
-    def deck_velocity_mps(self) -> float:
-        """Vertical velocity of the deck (m/s, + up)."""
-        return float(self.data.qvel[self._heave_dof])
-
-    @property
-    def deck_acceleration_mps2(self) -> float:
-        """Vertical acceleration of the sim deck body over the last physics substep (m/s^2).
-
-        The velocity change the integrator applied, not ``qacc``: with the implicit
-        integrator ``qacc`` omits the servo damping's implicit correction (11% here).
-        """
-        return float((self._qvel[self._heave_dof] - self._deck_v_substep) / self._dt)
-
-    @property
-    def deck_position(self) -> np.ndarray:
-        """World position of the deck body (the box centre, 0.05 m below the surface) (3,)."""
-        return self.data.xpos[self._deck].copy()
-
-    @property
-    def camera_position(self) -> np.ndarray:
-        """World position of camera ``down`` (3,) (the quad body origin)."""
-        return self.data.cam_xpos[self._cam].copy()
-
-    @property
-    def vehicle_position(self) -> np.ndarray:
-        """World position of the quad body origin (= the camera) (3,)."""
-        return self.data.xpos[self._quad].copy()
-
-    @property
-    def vehicle_z_m(self) -> float:
-        """World z of the quad body origin (= the camera) (m)."""
-        return float(self._quad_xpos[2])
-
-    @property
-    def vehicle_quat(self) -> np.ndarray:
-        """Vehicle orientation quaternion (w, x, y, z), body to world (4,)."""
-        return self.data.xquat[self._quad].copy()
-
-    @property
-    def vehicle_velocity_mps(self) -> np.ndarray:
-        """World linear velocity of the body origin (= the camera) (3,)."""
-        f = self._free_dof
-        return self.data.qvel[f : f + 3].copy()
-
-    @property
-    def height_m(self) -> float:
-        """h: camera height above the deck surface straight below it (m)."""
-        return float(self._quad_xpos[2] - self._deck_xpos[2])
-
-    @property
-    def height_rate_mps(self) -> float:
-        """hdot: rate of h, camera vertical velocity relative to the deck (m/s, + up)."""
-        v = self._qvel
-        return float(v[self._vz_idx] - v[self._heave_dof])
-
-    @property
-    def true_flow(self) -> float:
-        """x = hdot / h (1/s): the paper's optic-flow output, negative in descent."""
-        return self.height_rate_mps / self.height_m
-
-    @property
-    def true_ventral_flow(self) -> tuple[float, float]:
-        """Lateral camera velocity over h in image axes (u = body +x, v = body -y) (1/s)."""
-        f = self._free_dof
-        vx, vy, vz = self._qvel[f : f + 3].tolist()
-        r = self._quad_xmat.tolist()  # body-to-world, row-major: v_body = R^T v
-        h = self.height_m
-        return (r[0] * vx + r[3] * vy + r[6] * vz) / h, -(r[1] * vx + r[4] * vy + r[7] * vz) / h
-
-    @property
-    def gear_clearance_m(self) -> float:
-        """Lowest foot point above the deck surface (m); 0 or less in contact."""
-        lowest = min(p[2] for p in self._foot_xpos)
-        return float(lowest - self._foot_radius - self._deck_xpos[2])
-
-    @property
-    def attitude_rpy(self) -> np.ndarray:
-        """Roll, pitch, yaw (rad, ZYX) of the vehicle (3,)."""
-        return np.array(quat_to_rpy(*self.data.xquat[self._quad]))
-
-    @property
-    def tilt_deg(self) -> float:
-        """Angle between body z and world z (deg)."""
-        _, x, y, _ = self.data.xquat[self._quad]
-        return math.degrees(math.acos(min(1.0, max(-1.0, 1.0 - 2.0 * (x * x + y * y)))))
-
-    @property
-    def body_rates(self) -> np.ndarray:
-        """Gyro sensor: body angular velocity (rad/s, body axes) (3,)."""
-        return self.data.sensordata[self._gyro].copy()
-
-    @property
-    def accelerometer(self) -> np.ndarray:
-        """Accelerometer sensor: specific force (m/s^2, body axes; +g up at rest) (3,)."""
-        return self.data.sensordata[self._accel].copy()
-
-    @property
-    def rotor_heights_m(self) -> np.ndarray:
-        """Per-rotor height above the surface straight below (mj_ray; inf if none) (4,)."""
-        return np.array([z if z >= 0.0 else math.inf for z in self._heights])
-
-    @property
-    def ground_effect_factors(self) -> np.ndarray:
-        """Per-rotor zeta applied in the physics (all 1 with ground effect off) (4,)."""
-        return np.array(self._factors)
-
-    @property
-    def ground_effect_factor(self) -> float:
-        """Mean zeta of the four rotors."""
-        f = self._factors
-        return (f[0] + f[1] + f[2] + f[3]) / 4.0
-
-    @property
-    def thrust_commands_n(self) -> np.ndarray:
-        """Rotor thrust commands of the inner loop, out-of-ground-effect thrust (N) (4,)."""
-        return self._thrust_cmd.copy()
-
-    @property
-    def thrusts_n(self) -> np.ndarray:
-        """Rotor thrusts acting in the physics, command x zeta (N) (4,)."""
-        return self.data.actuator_force[self._rotor_act].copy()
-
-    @property
-    def thrust_saturated(self) -> bool:
-        """True when the last inner-loop command had to be clipped to [0, thrust_max]."""
-        return self.inner_loop.saturated
-
-    @property
-    def heave_tracking_error_m(self) -> float:
-        """Deck surface height minus the profile's, now (m)."""
-        t = self.data.time
-        ref_z = self._ref[1] if self._ref[0] == t else self.profile.position(t)
-        return self.deck_height_m - ref_z
-
-    @property
-    def max_heave_tracking_error_m(self) -> float:
-        """Largest |heave tracking error| at control instants since reset (m)."""
-        return self._max_track_err
-
-    @property
-    def foot_deck_contacts(self) -> int:
-        """Number of active foot-deck contacts."""
-        d = self.data
-        feet = self._feet_set
-        deck = self._deck_geom
-        return sum(
-            1
-            for g1, g2 in d.contact.geom[: d.ncon]
-            if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet)
-        )
-
-    @property
-    def outcome(self) -> str | None:
-        """None while flying; "touchdown", "tipover" or "fault" once the run has ended."""
-        return self._outcome
-
-    @property
-    def fault_reason(self) -> str | None:
-        """Why the run ended with "fault" (None otherwise)."""
-        return self._fault_reason
-
-    @property
-    def touchdown_speed_mps(self) -> float | None:
-        """Vertical speed relative to the deck at first foot-deck contact (m/s, positive = closing)."""
-        return self._touchdown_speed
-
-    @property
-    def touchdown_time_s(self) -> float | None:
-        """Simulated time of the first foot-deck contact (s)."""
-        return self._touchdown_time_s
+__all__ = ["CAMERA_NAME", "ROTOR_NAMES", "Scene", "SceneModelError", "load_model", "substeps_per_control"]

@@ -1,0 +1,53 @@
+"""Loading the MJCF scene for a Scene: clear errors, optional textures, substeps per control step."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+
+from mjland.config import ConfigError
+from mjland.errors import InputError
+
+
+class SceneModelError(InputError):
+    """The scene's MJCF file is missing, malformed, or lacks a part mjland needs."""
+
+
+def load_model(path: str | Path, textures: bool = True) -> mujoco.MjModel:
+    """Compile the MJCF scene, with an error naming the file and what is wrong.
+
+    ``textures=False`` swaps every file texture for an 8 x 8 flat one before
+    compiling: decoding the deck's 1024 x 1024 PNG is 15 ms of a 270 ms synthetic
+    landing, and nothing looks at it when no camera renders. Physics are identical
+    (textures are visual only; a test checks the bits).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise SceneModelError(
+            f"scene.model_path: model file not found: {p} (the default is models/scene.xml "
+            "in the mjland repository)"
+        )
+    try:
+        if textures:
+            return mujoco.MjModel.from_xml_path(str(p))
+        spec = mujoco.MjSpec.from_file(str(p))
+        for tex in spec.textures:
+            if tex.file:
+                tex.file = ""
+                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
+                tex.width = tex.height = 8
+        return spec.compile()
+    except ValueError as exc:
+        raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
+
+
+def substeps_per_control(control_dt_s: float, timestep_s: float) -> int:
+    """Physics substeps per control period; raises unless control_dt is a whole multiple."""
+    n = round(control_dt_s / timestep_s)
+    if n < 1 or abs(n * timestep_s - control_dt_s) > 1e-9 * max(control_dt_s, 1.0):
+        raise ConfigError(
+            f"scene.control_dt_s: {control_dt_s} s is not a whole multiple of the model's "
+            f"physics timestep {timestep_s} s; use e.g. {max(n, 1) * timestep_s:g}"
+        )
+    return n
