@@ -1,5 +1,8 @@
 """The whole landing scenario as frozen, validated dataclasses; TOML load and dump.
 
+The field checks are in ``mjland.config_checks``, the file I/O in ``mjland.config_files``
+(both re-exported here: ``ConfigError``, ``read_toml``, ``dump_toml``, ``resolve_path``).
+
 Every section validates itself in ``__post_init__`` and raises ``ConfigError``
 naming the field (``section.key``) and what is allowed. No global mutable
 defaults: every default is an immutable literal.
@@ -8,56 +11,20 @@ defaults: every default is an immutable literal.
 from __future__ import annotations
 
 import dataclasses
-import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from mjland.errors import InputError
-
-
-class ConfigError(InputError):
-    """A configuration value that is not allowed; the message names the field."""
-
-
-def _finite(section: str, name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{section}.{name}: expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ConfigError(f"{section}.{name}: must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _positive(section: str, name: str, value: Any) -> None:
-    if _finite(section, name, value) <= 0:
-        raise ConfigError(f"{section}.{name}: must be > 0, got {value!r}")
-
-
-def _nonneg(section: str, name: str, value: Any) -> None:
-    if _finite(section, name, value) < 0:
-        raise ConfigError(f"{section}.{name}: must be >= 0, got {value!r}")
-
-
-def _in_range(section: str, name: str, value: Any, lo: float, hi: float, *, lo_open=False) -> None:
-    v = _finite(section, name, value)
-    ok = (v > lo if lo_open else v >= lo) and v <= hi
-    if not ok:
-        left = "(" if lo_open else "["
-        raise ConfigError(f"{section}.{name}: must be in {left}{lo}, {hi}], got {value!r}")
-
-
-def _choice(section: str, name: str, value: Any, allowed: tuple[str, ...]) -> None:
-    if value not in allowed:
-        raise ConfigError(
-            f"{section}.{name}: got {value!r}; allowed: {', '.join(repr(a) for a in allowed)}"
-        )
-
-
-def _int(section: str, name: str, value: Any, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"{section}.{name}: must be an integer >= {minimum}, got {value!r}")
-
+from mjland.config_checks import (
+    ConfigError,
+    _choice,
+    _finite,
+    _in_range,
+    _int,
+    _nonneg,
+    _positive,
+)
+from mjland.config_files import dump_toml, read_toml, resolve_path
 
 PROFILES = ("sum_of_sines", "sine", "still")
 SENSORS = ("vision", "synthetic")
@@ -418,37 +385,9 @@ def from_dict(data: dict[str, Any]) -> Config:
     return Config(**kwargs)
 
 
-def read_toml(path: str | Path, error: type[ConfigError] = ConfigError) -> dict:
-    """The tables of a TOML file; ``error`` (one line, field ``config``) if missing or invalid."""
-    p = Path(path)
-    if not p.is_file():
-        raise error(f"config: file not found: {p}")
-    try:
-        return tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise error(f"config: {p} is not valid TOML ({exc})") from None
-
-
 def load_toml(path: str | Path) -> Config:
     """Read a scenario TOML file (sections as in ``Config``); missing keys take defaults."""
     return from_dict(read_toml(path))
-
-
-def dump_toml(config: Config) -> str:
-    """The complete resolved configuration as TOML text (re-loadable by ``load_toml``)."""
-    import tomli_w
-
-    return tomli_w.dumps(config.to_dict())
-
-
-def resolve_path(path: str) -> Path:
-    """A config path: absolute as given, else relative to the repo root if it exists there."""
-    from mjland.paths import REPO_ROOT
-
-    p = Path(path)
-    if p.is_absolute() or p.exists():
-        return p
-    return REPO_ROOT / p
 
 
 __all__ = [

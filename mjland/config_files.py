@@ -1,0 +1,36 @@
+"""Configuration files: reading TOML tables, writing a resolved Config, resolving its paths."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from mjland.config_checks import ConfigError
+
+
+def read_toml(path: str | Path, error: type[ConfigError] = ConfigError) -> dict:
+    """The tables of a TOML file; ``error`` (one line, field ``config``) if missing or invalid."""
+    p = Path(path)
+    if not p.is_file():
+        raise error(f"config: file not found: {p}")
+    try:
+        return tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"config: {p} is not valid TOML ({exc})") from None
+
+
+def dump_toml(config) -> str:
+    """The complete resolved configuration as TOML text (re-loadable by ``load_toml``)."""
+    import tomli_w
+
+    return tomli_w.dumps(config.to_dict())
+
+
+def resolve_path(path: str) -> Path:
+    """A config path: absolute as given, else relative to the repo root if it exists there."""
+    from mjland.paths import REPO_ROOT
+
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    return REPO_ROOT / p
