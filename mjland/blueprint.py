@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import rerun.blueprint as rrb
 
-from mjland import record as P
+from mjland import record_entities as P
 
 
 def default_blueprint() -> rrb.Blueprint:

@@ -6,6 +6,7 @@ sent in columns (``send_columns``) every ``flush_every`` steps: one ``rr.log`` c
 per scalar costs about 40 us, which would eat the vision landing's time budget.
 The file is written as a hidden ``.NAME.part`` beside ``path`` and renamed to
 ``path`` by ``close()``, so a file at ``path`` is always a whole recording.
+Entity paths and series styles are in ``mjland.record_entities``.
 """
 
 from __future__ import annotations
@@ -18,84 +19,46 @@ from typing import Any
 import numpy as np
 
 from mjland.interfaces import StepRecord
-
-TIMELINE = "sim_time"
-
-# Entity paths (the blueprint and the tests use these names).
-RUN = "run"
-RUN_CONFIG = "run/config"
-RUN_SUMMARY = "run/summary"
-CAMERA = "camera"
-CAMERA_IMAGE = "camera/image"
-CAMERA_FLOW = "camera/image/flow"
-FLOW = "flow"
-FLOW_MEASURED = "flow/measured"
-FLOW_TRUE = "flow/true"
-FLOW_REFERENCE = "flow/reference"
-FLOW_PREDICTED = "flow/predicted"
-HEIGHT = "height"
-HEIGHT_ABOVE_DECK = "height/camera_above_deck"
-HEIGHT_VEHICLE = "height/vehicle_z"
-HEIGHT_DECK = "height/deck_z"
-VELOCITY = "velocity"
-VELOCITY_RELATIVE = "velocity/relative"
-CONTROL = "control"
-CONTROL_U = "control/u"
-GROUND_EFFECT = "ground_effect"
-GROUND_EFFECT_FACTOR = "ground_effect/factor"
-EVENTS = "events"
-EVENT_ADAPTATION = "events/adaptation"
-EVENT_CONTROL = "events/control"
-EVENT_INVALID = "events/measurement_invalid"
-EVENT_LOG = "events/log"
-WORLD = "world"
-WORLD_VEHICLE = "world/vehicle"
-WORLD_VEHICLE_BODY = "world/vehicle/body"
-WORLD_VEHICLE_ROTORS = "world/vehicle/rotors"
-WORLD_DECK = "world/deck"
-WORLD_DECK_SURFACE = "world/deck/surface"
-
-# Scalar series: entity -> (StepRecord field, legend name, RGB colour).
-_SCALARS: dict[str, tuple[str, str, tuple[int, int, int]]] = {
-    FLOW_MEASURED: ("x_measured", "measured x", (230, 120, 30)),
-    FLOW_TRUE: ("x_true", "true x", (40, 110, 220)),
-    FLOW_REFERENCE: ("x_ref", "reference x_ref", (90, 90, 90)),
-    FLOW_PREDICTED: ("x_predicted", "Koopman prediction", (150, 60, 200)),
-    HEIGHT_ABOVE_DECK: ("h_m", "camera above deck h", (40, 110, 220)),
-    HEIGHT_VEHICLE: ("vehicle_z_m", "vehicle z (world)", (230, 120, 30)),
-    HEIGHT_DECK: ("deck_z_m", "deck z (world)", (60, 160, 60)),
-    VELOCITY_RELATIVE: ("hdot_rel_mps", "hdot relative to deck", (40, 110, 220)),
-    CONTROL_U: ("u_mps2", "u (acceleration over hover)", (200, 40, 40)),
-    GROUND_EFFECT_FACTOR: ("ground_effect_factor", "zeta = T_IGE / T_OGE", (60, 160, 60)),
-}
-
-# Event markers: entity -> (legend name, plotted level, RGB colour, marker shape).
-_EVENTS: dict[str, tuple[str, float, tuple[int, int, int], str]] = {
-    EVENT_CONTROL: ("control event (MPC solved)", 2.0, (200, 40, 40), "Circle"),
-    EVENT_ADAPTATION: ("adaptation event (model updated)", 1.0, (150, 60, 200), "Diamond"),
-    EVENT_INVALID: ("flow measurement invalid", 0.0, (90, 90, 90), "Cross"),
-}
-
-# Every entity a recording holds once a step with a frame and flow has been logged.
-RECORDED_ENTITIES: tuple[str, ...] = (
-    RUN_CONFIG,
-    CAMERA_IMAGE,
+from mjland.record_entities import (  # noqa: F401  (re-exported: the recording's schema)
+    ARM_M,
+    CAMERA,
     CAMERA_FLOW,
-    *_SCALARS,
-    *_EVENTS,
+    CAMERA_IMAGE,
+    CONTROL,
+    CONTROL_U,
+    EVENT_ADAPTATION,
+    EVENT_CONTROL,
+    EVENT_INVALID,
+    EVENT_LOG,
+    EVENT_MARKERS,
+    EVENTS,
+    FLOW,
+    FLOW_MEASURED,
+    FLOW_PREDICTED,
+    FLOW_REFERENCE,
+    FLOW_TRUE,
+    GROUND_EFFECT,
+    GROUND_EFFECT_FACTOR,
+    HEIGHT,
+    HEIGHT_ABOVE_DECK,
+    HEIGHT_DECK,
+    HEIGHT_VEHICLE,
+    RECORDED_ENTITIES,
+    ROTOR_RADIUS_M,
+    RUN,
+    RUN_CONFIG,
+    RUN_SUMMARY,
+    SCALARS,
+    TIMELINE,
+    VELOCITY,
+    VELOCITY_RELATIVE,
     WORLD,
+    WORLD_DECK,
+    WORLD_DECK_SURFACE,
     WORLD_VEHICLE,
     WORLD_VEHICLE_BODY,
     WORLD_VEHICLE_ROTORS,
-    WORLD_DECK,
-    WORLD_DECK_SURFACE,
 )
-
-# Vehicle drawing (DESIGN.md section 2: X frame, arm about 0.23 m, rotor radius about 0.13 m).
-# The deck is drawn with its top face at the deck surface height; its default size is
-# models/platform.xml's 20 m x 20 m box.
-_ARM_M = 0.23
-_ROTOR_RADIUS_M = 0.13
 
 
 class RecorderClosedError(RuntimeError):
@@ -188,7 +151,7 @@ class RerunRecorder:
             raise RecorderClosedError("log_step after close(): the recording is already finished")
         t = float(rec.t_s)
         self._t.append(t)
-        for name, (field, _, _) in _SCALARS.items():
+        for name, (field, _, _) in SCALARS.items():
             self._scalars[name].append(float(getattr(rec, field)))
         if rec.solved:
             self._events[EVENT_CONTROL].append(t)
@@ -272,8 +235,8 @@ class RerunRecorder:
 
     def _reset_buffers(self) -> None:
         self._t: list[float] = []
-        self._scalars: dict[str, list[float]] = {name: [] for name in _SCALARS}
-        self._events: dict[str, list[float]] = {name: [] for name in _EVENTS}
+        self._scalars: dict[str, list[float]] = {name: [] for name in SCALARS}
+        self._events: dict[str, list[float]] = {name: [] for name in EVENT_MARKERS}
         self._vehicle_pos: list[np.ndarray] = []
         self._vehicle_xyzw: list[tuple[float, float, float, float]] = []
         self._deck_xyz: list[tuple[float, float, float]] = []
@@ -322,7 +285,7 @@ class RerunRecorder:
             )
         for name, event_t in self._events.items():
             if event_t:
-                level = np.full(len(event_t), _EVENTS[name][1])
+                level = np.full(len(event_t), EVENT_MARKERS[name][1])
                 s.send_columns(name, self._time(event_t), rr.Scalars.columns(scalars=level))
         if self._image_t:
             s.send_columns(
@@ -356,9 +319,9 @@ class RerunRecorder:
         if config_text:
             doc += f"\n## Configuration\n\n```toml\n{config_text.rstrip()}\n```\n"
         s.log(RUN_CONFIG, rr.TextDocument(doc, media_type="text/markdown"), static=True)
-        for name, (_, label, color) in _SCALARS.items():
+        for name, (_, label, color) in SCALARS.items():
             s.log(name, rr.SeriesLines(names=label, colors=[color]), static=True)
-        for name, (label, _, color, marker) in _EVENTS.items():
+        for name, (label, _, color, marker) in EVENT_MARKERS.items():
             s.log(
                 name,
                 rr.SeriesPoints(names=label, colors=[color], markers=marker, marker_sizes=4.0),
@@ -366,14 +329,14 @@ class RerunRecorder:
             )
         s.log(CAMERA_FLOW, rr.Arrows2D.from_fields(colors=[(255, 40, 40)], radii=0.5), static=True)
         s.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        c = _ARM_M / np.sqrt(2.0)
+        c = ARM_M / np.sqrt(2.0)
         s45, c45 = np.sin(np.pi / 8), np.cos(np.pi / 8)  # half-angle of a 45 deg yaw
         rotors = np.array([[c, c, 0.0], [-c, c, 0.0], [-c, -c, 0.0], [c, -c, 0.0]])
         s.log(
             WORLD_VEHICLE_BODY,
             rr.Boxes3D(
                 # Hub and the two diagonal arms of the X frame (arms at +-45 deg about z).
-                half_sizes=[[0.08, 0.08, 0.04], [_ARM_M, 0.015, 0.01], [_ARM_M, 0.015, 0.01]],
+                half_sizes=[[0.08, 0.08, 0.04], [ARM_M, 0.015, 0.01], [ARM_M, 0.015, 0.01]],
                 quaternions=[[0, 0, 0, 1], [0, 0, s45, c45], [0, 0, -s45, c45]],
                 colors=[(50, 50, 60)],
                 fill_mode="solid",
@@ -384,7 +347,7 @@ class RerunRecorder:
             WORLD_VEHICLE_ROTORS,
             rr.Cylinders3D(
                 lengths=[0.01] * 4,
-                radii=[_ROTOR_RADIUS_M] * 4,
+                radii=[ROTOR_RADIUS_M] * 4,
                 centers=rotors + [0.0, 0.0, 0.03],
                 colors=[(230, 120, 30)],
             ),

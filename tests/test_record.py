@@ -122,7 +122,7 @@ def test_scalars_every_step_on_sim_time(recording, steps):
     chunks = read_chunks(recording)
     # The recorder rounds seconds to whole ns: exactly equal.
     assert times_ns(chunks[record.FLOW_MEASURED]) == [round(s.t_s * 1e9) for s in steps]
-    for entity, (field, _, _) in record._SCALARS.items():
+    for entity, (field, _, _) in record.SCALARS.items():
         got = [v[0] for v in column(chunks[entity], "Scalars:scalars")]
         want = [float(getattr(s, field)) for s in steps]
         np.testing.assert_array_equal(got, want, err_msg=entity)  # float64 stored: exact
