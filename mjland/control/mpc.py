@@ -33,12 +33,13 @@ Pure numerics: imports neither mujoco nor rerun.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 import osqp
 import scipy.sparse as sp
+
+from mjland.control.osqp_solver import OSQPSettings, OSQPSolver
 
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
 # How R (and R_d) scale with the model (``r_scaling``): "none" (the paper's constant R), or
@@ -71,34 +72,6 @@ class MPCSolution(NamedTuple):
     def x_predicted(self) -> np.ndarray:
         """Predicted outputs ``C z_k``, k = 0..b (1/s)."""
         return np.concatenate(([self.x0], self.z_free @ self.c_free + self.c_const))
-
-
-@dataclass(frozen=True)
-class OSQPSettings:
-    """The OSQP settings the controller uses (documented defaults, see ``MPCConfig``)."""
-
-    eps_abs: float = 1e-4
-    eps_rel: float = 1e-4
-    max_iter: int = 400
-    check_termination: int = 5
-    polishing: bool = False
-    scaling: int = 2
-    rho: float = 0.1  # OSQP's default; restored by reset_warm_start (adaptive rho moves it)
-    use_public_api: bool = False
-
-    def as_kwargs(self) -> dict:
-        """Keyword arguments for ``osqp.OSQP.setup``."""
-        return dict(
-            eps_abs=self.eps_abs,
-            eps_rel=self.eps_rel,
-            max_iter=self.max_iter,
-            check_termination=self.check_termination,
-            polishing=self.polishing,
-            scaling=self.scaling,
-            rho=self.rho,
-            warm_starting=True,
-            verbose=False,
-        )
 
 
 class KoopmanMPC:
@@ -535,10 +508,10 @@ class KoopmanMPC:
         self._osqp = self._setup_solver()
         self._model_dirty = False
 
-    def _setup_solver(self) -> _Solver:
+    def _setup_solver(self) -> OSQPSolver:
         self._p_csc.data[:] = self._p_data
         self._a_csc.data[:] = self._a_data
-        return _Solver(
+        return OSQPSolver(
             self._p_csc,
             self._f,
             self._a_csc,
@@ -547,66 +520,6 @@ class KoopmanMPC:
             self.settings.as_kwargs(),
             use_public_api=self.settings.use_public_api,
         )
-
-
-class _Solver:
-    """The four OSQP calls the MPC makes, on the compiled solver object when available.
-
-    ``osqp.OSQP`` (1.x) delegates to an extension object ``._solver`` with
-    ``update_data_vec``, ``update_data_mat``, ``warm_start``, ``solve``, ``info`` and
-    ``solution``; the public wrapper adds about 30 us per step of Python bookkeeping
-    (derivative cache, infinity clipping, a SimpleNamespace of the info), a third of
-    the 0.1 ms budget. We call the extension object directly when it has exactly
-    these members and fall back to the public API otherwise (``use_public_api``).
-    """
-
-    _RAW_MEMBERS = ("update_data_vec", "update_data_mat", "warm_start", "solve", "info", "solution")
-
-    def __init__(self, P, q, A, l, u, settings: dict, use_public_api: bool = False):  # noqa: N803, E741
-        self.public = osqp.OSQP()
-        self.public.setup(P, q, A, l, u, **settings)
-        raw = getattr(self.public, "_solver", None)
-        ok = raw is not None and all(hasattr(raw, m) for m in self._RAW_MEMBERS)
-        self.raw = raw if ok and not use_public_api else None
-
-    @property
-    def uses_raw(self) -> bool:
-        """True when the extension object is called directly."""
-        return self.raw is not None
-
-    def update_bounds(self, l: np.ndarray, u: np.ndarray, q: np.ndarray | None = None) -> None:  # noqa: E741
-        """New constraint bounds (finite: the MPC's bounds are validated finite), maybe a new q."""
-        if self.raw is not None:
-            self.raw.update_data_vec(q=q, l=l, u=u)
-        elif q is None:
-            self.public.update(l=l, u=u)
-        else:
-            self.public.update(q=q, l=l, u=u)
-
-    def update_matrix_values(self, a_data: np.ndarray, p_data: np.ndarray | None = None) -> None:
-        """New values of the constraint matrix (and maybe of P) at their existing nonzeros."""
-        if self.raw is not None:
-            self.raw.update_data_mat(P_x=p_data, P_i=None, A_x=a_data, A_i=None)
-        elif p_data is None:
-            self.public.update(Ax=a_data)
-        else:
-            self.public.update(Px=p_data, Ax=a_data)
-
-    def warm_start(self, x: np.ndarray, y: np.ndarray) -> None:
-        """Primal and dual starting point of the next solve."""
-        if self.raw is not None:
-            self.raw.warm_start(x, y)
-        else:
-            self.public.warm_start(x=x, y=y)
-
-    def solve(self):
-        """``(status_val, status, iterations, x, y)``; x, y are fresh arrays."""
-        if self.raw is not None:
-            self.raw.solve()
-            info, sol = self.raw.info, self.raw.solution
-            return info.status_val, info.status, info.iter, sol.x, sol.y
-        res = self.public.solve(raise_error=False)
-        return res.info.status_val, res.info.status, res.info.iter, np.array(res.x), np.array(res.y)
 
 
 def _check_model(A, B, C, q: int | None = None):  # noqa: N803
