@@ -12,13 +12,9 @@ per-iteration cost) by about a quarter without changing the argmin:
   so it stays 1 and need not be a variable: its column of A, ``a_c``, is an
   affine drift that moves to the dynamics rows' bounds.
 
-Decision vector ``w = [zf_1, ..., zf_b, u_0, ..., u_{b-1}]`` with ``zf`` the lifted
-state without the constant. Constraint rows, in order:
-
-1. dynamics ``zf_{k+1} - A_ff zf_k - B_f u_k = a_c`` for k = 0..b-1 (the k = 0 row
-   reads ``zf_1 - B_f u_0 = A_ff zf_0 + a_c``: the only bounds that change per step),
-2. output bounds ``x_min <= C z_k <= x_max`` for k = 1..b (z_0 is measured),
-3. input bounds ``u_min <= u_k <= u_max``.
+The decision vector is the lifted states without the constant, ``zf_1..zf_b``, then
+the inputs ``u_0..u_{b-1}``; its layout, the constraint rows and the matrices built
+once are in ``mjland.control.mpc_problem``, the OSQP calls in ``osqp_solver``.
 
 OSQP minimises ``1/2 w'Hw + f'w``, here half the paper's cost minus a constant
 (same argmin). The reference is constant (``run.x_ref``), so H and f never change.
@@ -37,8 +33,16 @@ from typing import NamedTuple
 
 import numpy as np
 import osqp
-import scipy.sparse as sp
 
+from mjland.control.mpc_problem import (
+    Layout,
+    build_bounds,
+    build_constraints,
+    build_gradient,
+    build_hessian,
+    build_shift_index,
+    input_hessian_entries,
+)
 from mjland.control.osqp_solver import OSQPSettings, OSQPSolver
 
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
@@ -141,12 +145,12 @@ class KoopmanMPC:
         self._c_const = 0.0 if constant_index is None else float(C[0, constant_index])
         self._check_constant_row(A, B)
 
-        qf, b = self.q_free, horizon
-        self.n_var = b * qf + b
-        self.n_con = b * qf + 2 * b
-        a_mat, self._a_param_pos, self._a_param_tag = self._constraints()
+        layout = self._layout = Layout(self.q_free, horizon)
+        self.n_var = layout.n_var
+        self.n_con = layout.n_con
+        a_mat, self._a_param_pos, self._a_param_tag = build_constraints(layout, self._c_free)
         self._a_data = a_mat.data.copy()
-        self._l, self._u = self._bound_vectors()
+        self._l, self._u = build_bounds(layout, *self._bounds, self._c_const)
         self.A = A.copy()
         self.B = B.copy()
         self._build_value_sources()
@@ -154,16 +158,17 @@ class KoopmanMPC:
         a_mat.data[:] = self._a_data
         self._set_first_row_bounds(np.zeros(self.q_free))
         self._r_scale, self._u_ss = self._input_cost_terms(A, B)
-        hessian = self._hessian()
+        p_w, p_b, r_w = self._weights
+        hessian = build_hessian(layout, self._c_free, p_w, p_b, r_w, self.rate_weight)
         self._p_data = hessian.data.copy()
-        self._p_input_pos, self._p_input_unit = self._input_hessian_entries(hessian)
+        self._p_input_pos, self._p_input_unit = input_hessian_entries(layout, hessian)
         self._p_data[self._p_input_pos] = self._p_input_unit * self._r_scale
         hessian.data[:] = self._p_data
-        self._f = self._gradient()
+        self._f = build_gradient(layout, self._c_free, self._c_const, self.x_ref, p_w, p_b)
         self._write_input_gradient()
         self._p_csc, self._a_csc = hessian, a_mat  # the sparsity, for a fresh setup on reset
         self._osqp = self._setup_solver()
-        self._shift_index = self._build_shift_index()
+        self._shift_index = build_shift_index(layout)
         self._model_dirty = False
         self._cost_dirty = False
         self._last_w: np.ndarray | None = None
@@ -208,49 +213,7 @@ class KoopmanMPC:
             ),
         )
 
-    # -- problem data ---------------------------------------------------------------
-
-    def _zi(self, k: int) -> int:
-        """Index of zf_k's first entry in the decision vector, k = 1..b."""
-        return (k - 1) * self.q_free
-
-    def _ui(self, k: int) -> int:
-        """Index of u_k in the decision vector, k = 0..b-1."""
-        return self.horizon * self.q_free + k
-
-    def _hessian(self) -> sp.csc_matrix:
-        """Upper triangle of ``blkdiag(P C_f'C_f, ..., P_b C_f'C_f, R I)``, structural nonzeros only.
-
-        Explicit zeros would be kept by OSQP as entries of its KKT matrix (a dense
-        R block fills the factorisation), so only the nonzero products are stored.
-        """
-        p_w, p_b, r_w = self._weights
-        nz = np.flatnonzero(self._c_free)
-        rows, cols, vals = [], [], []
-        for k in range(1, self.horizon + 1):
-            weight = p_b if k == self.horizon else p_w
-            base = self._zi(k)
-            for a_i in nz:
-                for a_j in nz:
-                    if a_i <= a_j and weight != 0.0:
-                        rows.append(base + a_i)
-                        cols.append(base + a_j)
-                        vals.append(weight * self._c_free[a_i] * self._c_free[a_j])
-        r_d = self.rate_weight
-        for k in range(self.horizon):
-            # R u_k^2, plus R_d (u_k - u_{k-1})^2 with u_{-1} the applied input (in f).
-            # u_k is in the rate terms k (with u_{k-1}) and k + 1 (with u_{k+1}, if any).
-            n_rate = 1 + (k + 1 < self.horizon)
-            rows.append(self._ui(k))
-            cols.append(self._ui(k))
-            vals.append(r_w + r_d * n_rate)
-            if r_d > 0.0 and k + 1 < self.horizon:
-                rows.append(self._ui(k))
-                cols.append(self._ui(k + 1))
-                vals.append(-r_d)
-        hessian = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_var, self.n_var))
-        hessian.sort_indices()
-        return hessian
+    # -- model values in the problem data (its layout: mpc_problem) ---------------
 
     def _input_cost_terms(self, A, B) -> tuple[float, float]:  # noqa: N803
         """``(scale of R and R_d, u_ss)`` for a model, per ``r_scaling`` and ``input_reference``."""
@@ -267,22 +230,10 @@ class KoopmanMPC:
             u_ss = min(max(u_ss, u_min), u_max)
         return scale, u_ss
 
-    def _input_hessian_entries(self, hessian) -> tuple[np.ndarray, np.ndarray]:
-        """Positions in ``hessian.data`` of the input block and their unscaled values."""
-        pos = []
-        for k in range(self.horizon):
-            col = self._ui(k)
-            start, end = hessian.indptr[col], hessian.indptr[col + 1]
-            for idx in range(start, end):
-                if hessian.indices[idx] >= self._ui(0):
-                    pos.append(idx)
-        pos = np.asarray(pos, dtype=int)
-        return pos, hessian.data[pos].copy()
-
     def _write_input_gradient(self) -> None:
         """``-R s u_ss`` on every input (the linear part of ``R s (u - u_ss)^2``)."""
         r_w = self._weights[2]
-        self._f[self._ui(0) : self._ui(0) + self.horizon] = -r_w * self._r_scale * self._u_ss
+        self._f[self._layout.ui(0) : self._layout.ui(0) + self.horizon] = -r_w * self._r_scale * self._u_ss
 
     @property
     def input_cost_scale(self) -> float:
@@ -293,64 +244,6 @@ class KoopmanMPC:
     def steady_input(self) -> float:
         """``u_ss`` the input cost is relative to now (0 with ``input_reference = 'zero'``)."""
         return self._u_ss
-
-    def _gradient(self) -> np.ndarray:
-        """``-P (x_ref - c_const) C_f'`` per stage: the linear part of half the paper's cost."""
-        p_w, p_b, _ = self._weights
-        f = np.zeros(self.n_var)
-        target = self.x_ref - self._c_const
-        for k in range(1, self.horizon + 1):
-            weight = p_b if k == self.horizon else p_w
-            f[self._zi(k) : self._zi(k) + self.q_free] = -target * weight * self._c_free
-        return f
-
-    def _constraints(self):
-        """Constraint matrix with every A_ff, B_f entry stored; where those entries sit."""
-        qf, b = self.q_free, self.horizon
-        rows, cols, vals, tags = [], [], [], []
-
-        def add(r, c, v, tag=-1):
-            rows.append(r)
-            cols.append(c)
-            vals.append(v)
-            tags.append(tag)
-
-        for k in range(b):  # row block k: zf_{k+1} - A_ff zf_k - B_f u_k = a_c
-            base = k * qf
-            for i in range(qf):
-                add(base + i, self._zi(k + 1) + i, 1.0)
-                if k > 0:
-                    for j in range(qf):
-                        add(base + i, self._zi(k) + j, 0.0, i * qf + j)
-                add(base + i, self._ui(k), 0.0, qf * qf + i)
-        c_nonzero = np.flatnonzero(self._c_free)
-        for k in range(1, b + 1):
-            for j in c_nonzero:
-                add(b * qf + (k - 1), self._zi(k) + j, float(self._c_free[j]))
-        for k in range(b):
-            add(b * qf + b + k, self._ui(k), 1.0)
-
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        vals, tags = np.asarray(vals, dtype=float), np.asarray(tags)
-        order = np.lexsort((rows, cols))
-        rows, cols, vals, tags = rows[order], cols[order], vals[order], tags[order]
-        indptr = np.concatenate(([0], np.cumsum(np.bincount(cols, minlength=self.n_var))))
-        mat = sp.csc_matrix((vals, rows, indptr), shape=(self.n_con, self.n_var))
-        if mat.nnz != len(vals):
-            raise AssertionError("constraint matrix lost structural entries")
-        param_pos = np.flatnonzero(tags >= 0)
-        return mat, param_pos, tags[param_pos]
-
-    def _bound_vectors(self):
-        qf, b = self.q_free, self.horizon
-        u_min, u_max, x_min, x_max = self._bounds
-        lo = np.zeros(self.n_con)
-        hi = np.zeros(self.n_con)
-        out = slice(b * qf, b * qf + b)
-        inp = slice(b * qf + b, self.n_con)
-        lo[out], hi[out] = x_min - self._c_const, x_max - self._c_const
-        lo[inp], hi[inp] = u_min, u_max
-        return lo, hi
 
     def _check_constant_row(self, A, B):  # noqa: N803
         ci = self.constant_index
@@ -457,7 +350,7 @@ class KoopmanMPC:
                 self._model_dirty = False
             if self.rate_weight > 0.0 or self._cost_dirty:
                 r_w, s_r = self._weights[2], self._r_scale
-                self._f[self._ui(0)] = -r_w * s_r * self._u_ss - self.rate_weight * s_r * float(u_prev)
+                self._f[self._layout.ui(0)] = -r_w * s_r * self._u_ss - self.rate_weight * s_r * float(u_prev)
                 self._osqp.update_bounds(self._l, self._u, self._f)
                 self._cost_dirty = False
             else:
@@ -483,18 +376,6 @@ class KoopmanMPC:
         b, qf = self.horizon, self.q_free
         nan_u, nan_z = np.full(b, np.nan), np.full((b, qf), np.nan)
         return MPCSolution(False, status, nan_u, x0, nan_z, self._c_free, self._c_const, iterations)
-
-    def _build_shift_index(self):
-        """Per shift s: stage k of every horizon block takes stage min(k + s, last)."""
-        qf, b = self.q_free, self.horizon
-        out = []
-        for s in range(b + 1):
-            stage = np.minimum(np.arange(b) + s, b - 1)
-            z_part = (stage[:, None] * qf + np.arange(qf)).ravel()
-            perm_w = np.concatenate((z_part, self._ui(0) + stage))
-            perm_y = np.concatenate((z_part, b * qf + stage, b * qf + b + stage))
-            out.append((perm_w, perm_y))
-        return out
 
     def reset_warm_start(self) -> None:
         """Forget the stored solution: a fresh OSQP setup with the current model's numbers.
