@@ -56,7 +56,8 @@ def test_unknown_dictionary_names_the_allowed_ones(bad):
 def test_koopman_package_imports_neither_mujoco_nor_rerun():
     code = (
         "import sys, mjland.koopman, mjland.koopman.adapt, mjland.koopman.edmd, "
-        "mjland.koopman.adaptation_trigger, mjland.koopman.observables\n"
+        "mjland.koopman.adaptation_trigger, mjland.koopman.observables, "
+        "mjland.koopman.window_solvers\n"
         "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]\n"
         "assert not bad, bad\n"
     )

@@ -15,15 +15,10 @@ Choices made here, and why:
   weighted least squares, ``min sum nu^{2a} ||dz_j - dA z_{j-1} - dB u_{j-1}||^2``.
   ``weighting="paper"`` scales only the errors, as the paper writes ``dZ_k``; on a
   full-rank window it shrinks older corrections instead of fitting them.
-- The pseudo-inverse is truncated: singular values below ``rcond`` times the
-  largest are dropped (DESIGN.md section 8: untruncated, a 10-sample window of
-  nearly constant noisy data drives the model away). No matrix is inverted.
-- ``split="state_first"`` (default) corrects B only with the input's part outside
-  the span of the window's lifted states (Frisch-Waugh-Lovell; on an excited window
-  it equals the joint least squares). A saturated or constant input is collinear
-  with the constant observable, and the paper's min-norm split (``"min_norm"``)
-  then moves B by the input's magnitude: on the MuJoCo landing it flipped B's sign
-  under u = -5 and crashed 4 of 12 affine TTAC landings; state-first landed 12/12.
+- The pseudo-inverse is truncated at ``rcond``, and ``split`` picks the solver:
+  ``"state_first"`` (default; B only from the input's part outside the span of the
+  lifted states) or the paper's ``"min_norm"``. Both, and why, are in
+  ``mjland.koopman.window_solvers``.
 - The constant observable (if any) keeps its row ``e_i`` of A and 0 of B.
 - ``structure="input_affine"`` fits only the columns through which eq. (1)'s
   uncertainties enter: the constant observable's column of A (the additive
@@ -60,6 +55,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from mjland.koopman.window_solvers import min_norm, state_first
 
 WEIGHTINGS = ("wls", "paper")
 SPLITS = ("state_first", "min_norm")
@@ -284,11 +281,11 @@ class WindowedAdaptation:
         }[self.structure]
         try:
             if self.structure == "constant":  # one regressor: plain weighted least squares
-                fitted, rank = _min_norm(errors, regressors[cols], self.rcond)
+                fitted, rank = min_norm(errors, regressors[cols], self.rcond)
             elif self.split == "min_norm":
-                fitted, rank = _min_norm(errors, regressors[cols], self.rcond)
+                fitted, rank = min_norm(errors, regressors[cols], self.rcond)
             else:
-                fitted, rank = _state_first(errors, regressors[cols], self.rcond)
+                fitted, rank = state_first(errors, regressors[cols], self.rcond)
         except np.linalg.LinAlgError as exc:
             return skip(f"skipped: SVD of the window did not converge ({exc})")
         correction = np.zeros((q, q + 1))
@@ -398,7 +395,7 @@ class WindowedAdaptation:
         if self.weighting == "wls":
             regressor = regressor * weights
         try:
-            fitted, rank = _min_norm(errors, regressor, self.rcond)
+            fitted, rank = min_norm(errors, regressor, self.rcond)
         except np.linalg.LinAlgError as exc:
             return skip(f"skipped: SVD of the window did not converge ({exc})")
         if rank == 0:
@@ -428,48 +425,6 @@ class WindowedAdaptation:
     def constant_slope(self) -> np.ndarray:
         """``d'``: the trend of ``d`` per step (``structure="constant_trend"``; else 0), a copy."""
         return self._d_slope.copy()
-
-
-def _min_norm(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
-    """``errors @ pinv(regressors)``, truncated at ``rcond`` of the largest singular value."""
-    u_svd, s, vt = np.linalg.svd(regressors, full_matrices=False)
-    if s.size == 0 or not s[0] > 0.0:
-        return np.zeros((errors.shape[0], regressors.shape[0])), 0
-    rank = int(np.count_nonzero(s > rcond * s[0]))
-    # Truncated right pseudo-inverse: regressors^+ = V_r S_r^-1 U_r^T.
-    return (errors @ vt[:rank].T / s[:rank]) @ u_svd[:, :rank].T, rank
-
-
-def _state_first(errors: np.ndarray, regressors: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
-    """Least squares with the lifted state first: dB only from the input's part outside span(z).
-
-    Frisch-Waugh-Lovell: ``dB = E u_perp^T / |u_perp|^2`` with ``u_perp`` the input
-    row minus its projection on the (truncated) row space of the lifted states,
-    then ``dA = (E - dB u) Z^+``. On a well-excited window this is the joint
-    least-squares answer; where the input follows the state (saturated, constant,
-    or a feedback of it) B is not identifiable and is left as it is, instead of the
-    min-norm split that moves B by the input's magnitude.
-    """
-    q = errors.shape[0]
-    p = regressors.shape[0] - 1  # state regressors (all q, or a subset); the input is last
-    z = regressors[:p]
-    u = regressors[p]
-    u_z, s_z, vt_z = np.linalg.svd(z, full_matrices=False)
-    scale = max(float(s_z[0]) if s_z.size else 0.0, float(np.linalg.norm(u)))
-    if not scale > 0.0:
-        return np.zeros((q, p + 1)), 0
-    rank_z = int(np.count_nonzero(s_z > rcond * scale))
-    v_r = vt_z[:rank_z]  # (r, n): orthonormal basis of the kept row space of Z
-    u_perp = u - (u @ v_r.T) @ v_r
-    norm_perp = float(np.linalg.norm(u_perp))
-    correction = np.zeros((q, p + 1))
-    rank = rank_z
-    if norm_perp > rcond * scale:
-        correction[:, p] = errors @ u_perp / norm_perp**2
-        rank += 1
-    residual = errors - np.outer(correction[:, p], u)
-    correction[:, :p] = (residual @ v_r.T / s_z[:rank_z]) @ u_z[:, :rank_z].T
-    return correction, rank
 
 
 __all__ = ["AdaptResult", "WindowedAdaptation", "WEIGHTINGS", "SPLITS", "STRUCTURES"]
