@@ -57,7 +57,7 @@ def test_koopman_package_imports_neither_mujoco_nor_rerun():
     code = (
         "import sys, mjland.koopman, mjland.koopman.adapt, mjland.koopman.edmd, "
         "mjland.koopman.adaptation_trigger, mjland.koopman.observables, "
-        "mjland.koopman.window_solvers\n"
+        "mjland.koopman.window_solvers, mjland.koopman.scaled_constant\n"
         "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]\n"
         "assert not bad, bad\n"
     )

@@ -29,21 +29,10 @@ Choices made here, and why:
   negative and crashed; the structured fit keeps the paper's law on two regressors.
 - ``structure="constant"`` fits the constant observable's column only (B set from
   outside with ``set_input_gain``: ``koopman.b_schedule = "flow_integral"``).
-- ``structure="constant_scaled"`` (not in the paper) fits the constant column as
-  ``c_j = d s_j`` with ``d`` adapted and ``s_j`` a per-sample scale given from outside
-  (``set_input_gain(B, constant_scale=s)``; with ``koopman.b_schedule =
-  "flow_integral"`` the scheme passes ``s = exp(-sum x dt) = h_0 / h``, so ``d`` is the
-  drift in the units of ``B_offline``, and eq. (1)'s ``(zeta-1) g/h - a_p/h`` no longer
-  grows as ``1/h`` inside the window). Each sample keeps the ``B`` and ``s`` it was
-  observed under, and its error is recomputed as ``z_j - A_x z_{j-1} - d s_j - B_j
-  u_{j-1}`` (``A_x``: A without the constant column): the plain ``"constant"`` form
-  recomputes every sample under the newest ``B`` and ``c``, which biases ``c`` when B is
-  scheduled and grows across the window.
-- ``structure="constant_trend"`` (not in the paper) is ``"constant_scaled"`` with a
-  linear trend: ``c_j = (d + d' tau_j) s_j``, ``tau_j`` the sample's steps relative to
-  the newest, ``d`` and ``d'`` adapted, and ``d`` advanced by ``d'`` at every observed
-  sample. Near the deck eq. (1)'s drift (ground effect) is a ramp, and a windowed
-  constant lags a ramp (the flow then settles off x_ref); a window-wide trend does not.
+- ``structure="constant_scaled"`` and ``"constant_trend"`` (not in the paper) fit the
+  constant column as ``c_j = (d + d' tau_j) s_j`` (no trend for the first), ``s_j`` a
+  per-sample scale given from outside (``set_input_gain(B, constant_scale=s)``), each
+  sample under its own B and s: ``mjland.koopman.scaled_constant``, with why.
 - ``b_bounds`` projects B's flow row (row 0, ``C = e_0``) into ``[lo, hi]`` after an
   update (a projection operator, as in adaptive control): the sign of the input
   gain is known (more thrust raises x), and a window cannot be allowed to flip it.
@@ -56,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjland.koopman.scaled_constant import apply_scaled_fit, fit_scaled_constant, write_scaled_constant
 from mjland.koopman.window_solvers import min_norm, state_first
 
 WEIGHTINGS = ("wls", "paper")
@@ -233,9 +223,7 @@ class WindowedAdaptation:
             self._write_scaled_constant()
 
     def _write_scaled_constant(self) -> None:
-        ci = self.constant_index
-        self._A[:, ci] = self._d * self._s_now
-        self._A[ci, ci] = 1.0
+        write_scaled_constant(self._A, self._d, self._s_now, self.constant_index)
 
     def update(self) -> AdaptResult:
         """Apply ``[dA dB] = dZ [Z; U]^+`` over the window (truncated, per ``split``); skip if unsound."""
@@ -366,38 +354,22 @@ class WindowedAdaptation:
                            d_b.reshape(q, 1), rank, n)
 
     def _update_scaled(self, n: int, skip) -> AdaptResult:
-        """``structure="constant_scaled"``: ``dd = E s^+`` with each sample's own B and s."""
+        """``"constant_scaled"`` / ``"constant_trend"``: ``dd = E s^+``, each sample under its own B and s."""
         q, ci = self._q, self.constant_index
         slots = (self._head - n + np.arange(n)) % self.window
         ages = np.arange(n - 1, -1, -1)
-        z_prev = self._z_prev[slots].T  # (q, n)
-        u_prev = self._u_prev[slots]
-        scales = self._s_at[slots]
         trend = self.structure == "constant_trend"
-        tau = -ages.astype(float)  # steps relative to the newest sample
-        a_x = self._A.copy()
-        a_x[:, ci] = 0.0
-        level = self._d[:, None] + (np.outer(self._d_slope, tau) if trend else 0.0)
-        errors = (
-            self._z[slots].T
-            - a_x @ z_prev
-            - level * scales[None, :] * z_prev[ci]
-            - self._b_at[slots].T * u_prev[None, :]
-        )
-        errors[ci, :] = 0.0
-        if not (np.all(np.isfinite(errors)) and np.all(np.isfinite(scales))):
-            return skip("skipped: non-finite samples in the window")
-        weights = self._age_weights[ages]
-        errors *= weights
-        regressor = (scales * z_prev[ci])[None, :]
-        if trend:
-            regressor = np.vstack([regressor, regressor * tau])
-        if self.weighting == "wls":
-            regressor = regressor * weights
         try:
-            fitted, rank = min_norm(errors, regressor, self.rcond)
+            fit = fit_scaled_constant(
+                self._A, self._d, self._d_slope, ci, self._z_prev[slots].T, self._u_prev[slots],
+                self._z[slots].T, self._b_at[slots].T, self._s_at[slots], ages, self._age_weights[ages],
+                trend=trend, wls=self.weighting == "wls", rcond=self.rcond,
+            )
         except np.linalg.LinAlgError as exc:
             return skip(f"skipped: SVD of the window did not converge ({exc})")
+        if fit is None:
+            return skip("skipped: non-finite samples in the window")
+        fitted, rank = fit
         if rank == 0:
             return skip("skipped: the window's regressors are all zero (rank 0)")
         if rank < self.min_rank:
@@ -405,11 +377,7 @@ class WindowedAdaptation:
         if not np.all(np.isfinite(fitted)):
             return skip("skipped: the correction is not finite", rank)
         before = self._A[:, ci].copy()
-        self._d += fitted[:, 0]
-        if trend:
-            self._d_slope += fitted[:, 1]
-            self._d_slope[ci] = 0.0
-        self._d[ci] = 1.0
+        apply_scaled_fit(self._d, self._d_slope, fitted, ci, trend=trend)
         self._write_scaled_constant()
         d_a = np.zeros((q, q))
         d_a[:, ci] = self._A[:, ci] - before
