@@ -215,7 +215,8 @@ def test_from_config_uses_the_mpc_section():
 
 def test_control_modules_import_neither_mujoco_nor_rerun():
     code = (
-        "import sys, mjland.control.mpc, mjland.control.triggers, mjland.control.schemes; "
+        "import sys, mjland.control.mpc, mjland.control.triggers, mjland.control.schemes, "
+        "mjland.control.theory; "
         "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]; "
         "sys.exit(1 if bad else 0)"
     )

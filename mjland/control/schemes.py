@@ -36,6 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mjland.control.mpc import KoopmanMPC
+from mjland.control.theory import theory_report
 from mjland.control.triggers import ControlTrigger
 from mjland.koopman.adapt import WindowedAdaptation
 from mjland.koopman.adaptation_trigger import AdaptationTrigger
@@ -290,65 +291,29 @@ class Scheme:
         return self._B.copy()
 
     def theory_report(self, settle_fraction: float = 0.5) -> dict:
-        """Measured against Theorem 1's bounds, as flat JSON-serialisable keys.
+        """This run against Theorem 1's bounds, as flat JSON keys (``mjland.control.theory``).
 
-        Prediction error ``|e_k|`` against ``sqrt(sigma/beta)``; lifted tracking error
-        ``||z_k - z_ref||`` against ``sqrt(sigma/beta) + sqrt(gamma/(alpha lambda_min(Q)))``;
-        "ultimate" figures over the last ``1 - settle_fraction`` of the steps. The
-        minimum inter-event times are in steps and seconds (Zeno-free iff >= 1 step).
-        The bounds ignore measurement noise, so noisy runs exceed them: reported as measured.
+        "Ultimate" figures over the last ``1 - settle_fraction`` of the steps; the Zeno
+        bound is for the model now.
         """
-        trig = self.control_trigger
-        lam_min = float(np.linalg.eigvalsh(trig.Q).min())
-        pred_bound = math.sqrt(self.sigma / self.beta)
-        track_bound = pred_bound + math.sqrt(trig.gamma / (trig.alpha * lam_min))
-        pred = np.asarray(self._pred_err, dtype=float)
-        lifted = self.observables.lift_many(np.asarray(self._x_hist, dtype=float))
-        track = np.linalg.norm(lifted - self.z_ref, axis=1)
-        start = int(len(pred) * settle_fraction)
-        out = {
-            "theory_scheme": self.name,
-            "theory_prediction_error_bound": pred_bound,
-            "theory_tracking_error_bound": track_bound,
-            "theory_settle_fraction": float(settle_fraction),
-        }
-        out.update(_abs_stats("theory_prediction_error", pred[start:], pred_bound))
-        out.update(_abs_stats("theory_tracking_error", track[start:], track_bound))
-        for kind, steps in (
-            ("control", self.stats.control_steps),
-            ("adaptation", self.stats.adaptation_steps),
-        ):
-            gaps = np.diff(np.asarray(steps, dtype=int))
-            min_gap = int(gaps.min()) if gaps.size else None
-            out[f"theory_min_{kind}_inter_event_steps"] = min_gap
-            out[f"theory_min_{kind}_inter_event_s"] = None if min_gap is None else min_gap * self.dt_s
-            out[f"theory_mean_{kind}_inter_event_s"] = float(gaps.mean()) * self.dt_s if gaps.size else None
-        out["theory_zeno_min_steps_bound"] = self._zeno_bound_steps()
-        return out
-
-    def _zeno_bound_steps(self) -> float | None:
-        """``j >= gamma / (L_v Mbar (2 + alpha))`` of the Zeno-freeness proof, for the current model."""
-        trig = self.control_trigger
-        (u_min, u_max), (x_min, x_max) = self.mpc.u_bounds, self.mpc.x_bounds
-        l1, l2 = max(abs(x_min), abs(x_max)), max(abs(u_min), abs(u_max))
-        z_max = float(np.linalg.norm(self.observables.lift(l1)))
-        l_v = 4.0 * float(np.linalg.eigvalsh(trig.Q).max()) * z_max
-        m_a = float(np.linalg.norm(self._A - np.eye(self._A.shape[0]), 2))
-        m_b = float(np.linalg.norm(self._B, 2))
-        m_bar = m_a * z_max + m_b * l2
-        denom = l_v * m_bar * (2.0 + trig.alpha)
-        return float(trig.gamma / denom) if denom > 0 else None
-
-
-def _abs_stats(prefix: str, values: np.ndarray, bound: float) -> dict:
-    v = np.abs(values[np.isfinite(values)])
-    if v.size == 0:
-        return {f"{prefix}_max": None, f"{prefix}_rms": None, f"{prefix}_within_bound_fraction": None}
-    return {
-        f"{prefix}_max": float(v.max()),
-        f"{prefix}_rms": float(np.sqrt(np.mean(v * v))),
-        f"{prefix}_within_bound_fraction": float(np.mean(v <= bound)),
-    }
+        return theory_report(
+            self.name,
+            trigger=self.control_trigger,
+            observables=self.observables,
+            z_ref=self.z_ref,
+            sigma=self.sigma,
+            beta=self.beta,
+            dt_s=self.dt_s,
+            prediction_errors=self._pred_err,
+            measurements=self._x_hist,
+            control_steps=self.stats.control_steps,
+            adaptation_steps=self.stats.adaptation_steps,
+            u_bounds=self.mpc.u_bounds,
+            x_bounds=self.mpc.x_bounds,
+            A=self._A,
+            B=self._B,
+            settle_fraction=settle_fraction,
+        )
 
 
 def _b_bounds(kc, model: KoopmanModel) -> tuple[float, float] | None:
