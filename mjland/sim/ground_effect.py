@@ -87,7 +87,7 @@ def cap_height_m(geometry: RotorGeometry, k_b: float, max_factor: float) -> floa
 
 
 def make_factor_function(geometry: RotorGeometry, k_b: float, max_factor: float):
-    """A fast scalar zeta(z) (plain floats, no numpy) for the per-substep physics callback.
+    """A fast scalar zeta(z) (plain floats, no numpy) for the per-substep ground-effect hook.
 
     Same values as ``ground_effect_factor``; it exists because numpy's per-call
     overhead on 4-element arrays dominated the 100 us control-step budget.
