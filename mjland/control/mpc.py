@@ -41,6 +41,8 @@ from mjland.control.mpc_problem import (
     build_gradient,
     build_hessian,
     build_shift_index,
+    check_constant_row,
+    check_model,
     input_hessian_entries,
 )
 from mjland.control.osqp_solver import OSQPSettings, OSQPSolver
@@ -103,7 +105,7 @@ class KoopmanMPC:
         input_reference: str = "zero",
         z_ref: np.ndarray | None = None,
     ):
-        A, B, C = _check_model(A, B, C)
+        A, B, C = check_model(A, B, C)
         if r_scaling not in R_SCALINGS:
             raise ValueError(f"mpc.r_scaling: got {r_scaling!r}; allowed: {', '.join(R_SCALINGS)}")
         if input_reference not in INPUT_REFERENCES:
@@ -143,7 +145,7 @@ class KoopmanMPC:
         self.q_free = self._free.shape[0]
         self._c_free = C[0, self._free].copy()
         self._c_const = 0.0 if constant_index is None else float(C[0, constant_index])
-        self._check_constant_row(A, B)
+        check_constant_row(A, B, self.constant_index)
 
         layout = self._layout = Layout(self.q_free, horizon)
         self.n_var = layout.n_var
@@ -245,20 +247,6 @@ class KoopmanMPC:
         """``u_ss`` the input cost is relative to now (0 with ``input_reference = 'zero'``)."""
         return self._u_ss
 
-    def _check_constant_row(self, A, B):  # noqa: N803
-        ci = self.constant_index
-        if ci is None:
-            return
-        unit_row = [0.0] * self.q_dim
-        unit_row[ci] = 1.0
-        row_ok = A[ci].tolist() == unit_row and B[ci, 0] == 0.0
-        if not row_ok:
-            raise ValueError(
-                f"KoopmanMPC: observable {ci} is constant, so row {ci} of A must be e_{ci} and "
-                f"of B zero (fit_edmd and WindowedAdaptation keep it so); got A[{ci}] = "
-                f"{A[ci].tolist()}, B[{ci}] = {B[ci].tolist()}"
-            )
-
     def _write_model_values(self, A, B):  # noqa: N803
         """``-A_ff, -B_f`` into the matrix values; ``a_c`` into the dynamics rows' bounds."""
         ab = np.concatenate((A.ravel(), B.ravel()))
@@ -316,7 +304,7 @@ class KoopmanMPC:
             raise ValueError(f"KoopmanMPC.update_model: A must be ({q}, {q}) and B ({q}, 1)")
         if not math.isfinite(A.sum() + B.sum()):
             raise ValueError("KoopmanMPC.update_model: A and B must be finite")
-        self._check_constant_row(A, B)
+        check_constant_row(A, B, self.constant_index)
         self._write_model_values(A, B)
         self._model_dirty = True
         self.A[...] = A
@@ -401,25 +389,6 @@ class KoopmanMPC:
             self.settings.as_kwargs(),
             use_public_api=self.settings.use_public_api,
         )
-
-
-def _check_model(A, B, C, q: int | None = None):  # noqa: N803
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    C = np.asarray(C, dtype=float).reshape(1, -1)
-    if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        raise ValueError(f"KoopmanMPC: A must be square (q, q), got shape {A.shape}")
-    if B.shape == (A.shape[0],):
-        B = B.reshape(-1, 1)
-    if q is not None and A.shape[0] != q:
-        raise ValueError(f"KoopmanMPC: A must keep its shape ({q}, {q}), got {A.shape}")
-    if B.shape != (A.shape[0], 1):
-        raise ValueError(f"KoopmanMPC: B must be (q, 1) = ({A.shape[0]}, 1), got {B.shape}")
-    if C.shape != (1, A.shape[0]):
-        raise ValueError(f"KoopmanMPC: C must be (1, q) = (1, {A.shape[0]}), got {C.shape}")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError("KoopmanMPC: A and B must be finite")
-    return A, B, C
 
 
 __all__ = ["KoopmanMPC", "MPCSolution", "OSQPSettings"]

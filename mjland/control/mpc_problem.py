@@ -194,6 +194,39 @@ def build_shift_index(layout: Layout) -> list[tuple[np.ndarray, np.ndarray]]:
         out.append((perm_w, perm_y))
     return out
 
+def check_model(A, B, C, q: int | None = None):  # noqa: N803
+    """A, B, C as float arrays of shapes (q, q), (q, 1), (1, q); errors name the matrix."""
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    C = np.asarray(C, dtype=float).reshape(1, -1)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ValueError(f"KoopmanMPC: A must be square (q, q), got shape {A.shape}")
+    if B.shape == (A.shape[0],):
+        B = B.reshape(-1, 1)
+    if q is not None and A.shape[0] != q:
+        raise ValueError(f"KoopmanMPC: A must keep its shape ({q}, {q}), got {A.shape}")
+    if B.shape != (A.shape[0], 1):
+        raise ValueError(f"KoopmanMPC: B must be (q, 1) = ({A.shape[0]}, 1), got {B.shape}")
+    if C.shape != (1, A.shape[0]):
+        raise ValueError(f"KoopmanMPC: C must be (1, q) = (1, {A.shape[0]}), got {C.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("KoopmanMPC: A and B must be finite")
+    return A, B, C
+
+
+def check_constant_row(A: np.ndarray, B: np.ndarray, ci: int | None) -> None:  # noqa: N803
+    """A constant observable ``ci`` must have the row ``e_ci`` in A and 0 in B."""
+    if ci is None:
+        return
+    unit_row = [0.0] * A.shape[0]
+    unit_row[ci] = 1.0
+    if not (A[ci].tolist() == unit_row and B[ci, 0] == 0.0):
+        raise ValueError(
+            f"KoopmanMPC: observable {ci} is constant, so row {ci} of A must be e_{ci} and "
+            f"of B zero (fit_edmd and WindowedAdaptation keep it so); got A[{ci}] = "
+            f"{A[ci].tolist()}, B[{ci}] = {B[ci].tolist()}"
+        )
+
 
 __all__ = [
     "Layout",
@@ -202,5 +235,7 @@ __all__ = [
     "build_gradient",
     "build_hessian",
     "build_shift_index",
+    "check_constant_row",
+    "check_model",
     "input_hessian_entries",
 ]

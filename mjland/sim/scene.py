@@ -230,12 +230,6 @@ class Scene(SceneTruth):
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
     def _check_open(self) -> None:
         if self._closed:
             raise RuntimeError("Scene is closed; create a new Scene")
