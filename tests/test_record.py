@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mjland  # noqa: F401  (first: sets MUJOCO_GL before anything imports mujoco)
-from mjland import record
+from mjland import record_entities as entities
 from mjland.interfaces import StepRecord
 from mjland.record import NullRecorder, RecorderClosedError, RerunRecorder, make_recorder
 from mjland.replay import rerun_cli
@@ -114,15 +114,15 @@ def test_rrd_verify_passes(recording):
 
 def test_recording_holds_every_design_entity(recording):
     chunks = read_chunks(recording)
-    missing = [e for e in record.RECORDED_ENTITIES if e not in chunks]
+    missing = [e for e in entities.RECORDED_ENTITIES if e not in chunks]
     assert not missing, f"entities missing from the recording: {missing}"
 
 
 def test_scalars_every_step_on_sim_time(recording, steps):
     chunks = read_chunks(recording)
     # The recorder rounds seconds to whole ns: exactly equal.
-    assert times_ns(chunks[record.FLOW_MEASURED]) == [round(s.t_s * 1e9) for s in steps]
-    for entity, (field, _, _) in record.SCALARS.items():
+    assert times_ns(chunks[entities.FLOW_MEASURED]) == [round(s.t_s * 1e9) for s in steps]
+    for entity, (field, _, _) in entities.SCALARS.items():
         got = [v[0] for v in column(chunks[entity], "Scalars:scalars")]
         want = [float(getattr(s, field)) for s in steps]
         np.testing.assert_array_equal(got, want, err_msg=entity)  # float64 stored: exact
@@ -131,9 +131,9 @@ def test_scalars_every_step_on_sim_time(recording, steps):
 def test_events_are_markers_at_event_steps_only(recording, steps):
     chunks = read_chunks(recording)
     for entity, flag in (
-        (record.EVENT_ADAPTATION, lambda s: s.adapted),
-        (record.EVENT_CONTROL, lambda s: s.solved),
-        (record.EVENT_INVALID, lambda s: not s.measurement_valid),
+        (entities.EVENT_ADAPTATION, lambda s: s.adapted),
+        (entities.EVENT_CONTROL, lambda s: s.solved),
+        (entities.EVENT_INVALID, lambda s: not s.measurement_valid),
     ):
         want = [round(s.t_s * 1e9) for s in steps if flag(s)]
         assert want and times_ns(chunks[entity]) == want, entity
@@ -143,8 +143,8 @@ def test_events_are_markers_at_event_steps_only(recording, steps):
 
 def test_images_are_stored_as_jpeg_not_raw(recording, steps):
     chunks = read_chunks(recording)
-    blobs = column(chunks[record.CAMERA_IMAGE], "EncodedImage:blob")
-    media = column(chunks[record.CAMERA_IMAGE], "EncodedImage:media_type")
+    blobs = column(chunks[entities.CAMERA_IMAGE], "EncodedImage:blob")
+    media = column(chunks[entities.CAMERA_IMAGE], "EncodedImage:media_type")
     assert len(blobs) == len(steps)
     assert {m[0] for m in media} == {"image/jpeg"}
     first = bytes(blobs[0][0])
@@ -156,8 +156,8 @@ def test_images_are_stored_as_jpeg_not_raw(recording, steps):
 
 def test_flow_arrows_drawn_on_the_image(recording, steps):
     chunks = read_chunks(recording)
-    origins = column(chunks[record.CAMERA_FLOW], "Arrows2D:origins")
-    vectors = column(chunks[record.CAMERA_FLOW], "Arrows2D:vectors")
+    origins = column(chunks[entities.CAMERA_FLOW], "Arrows2D:origins")
+    vectors = column(chunks[entities.CAMERA_FLOW], "Arrows2D:vectors")
     assert len(origins) == len(steps)
     assert [len(o) for o in origins] == [N_FLOW] * len(steps)
     # float32 storage: 1e-5 px relative is well inside its 6-7 significant digits.
@@ -166,13 +166,13 @@ def test_flow_arrows_drawn_on_the_image(recording, steps):
 
 def test_vehicle_pose_in_rerun_quaternion_order(recording, steps):
     chunks = read_chunks(recording)
-    quats = column(chunks[record.WORLD_VEHICLE], "Transform3D:quaternion")
+    quats = column(chunks[entities.WORLD_VEHICLE], "Transform3D:quaternion")
     w, x, y, z = QUAT_WXYZ
     # Stored as float32: 1e-6 is a few ulps of a unit quaternion.
     np.testing.assert_allclose(quats[0][0], [x, y, z, w], atol=1e-6)
-    pos = column(chunks[record.WORLD_VEHICLE], "Transform3D:translation")
+    pos = column(chunks[entities.WORLD_VEHICLE], "Transform3D:translation")
     np.testing.assert_allclose(pos[-1][0], steps[-1].vehicle_pos, atol=1e-5)
-    deck = column(chunks[record.WORLD_DECK], "Transform3D:translation")
+    deck = column(chunks[entities.WORLD_DECK], "Transform3D:translation")
     assert deck[10][0][2] == pytest.approx(steps[10].deck_z_m, abs=1e-6)
 
 
@@ -188,9 +188,9 @@ def test_default_blueprint_lays_out_the_views(recording):
             kinds.update(v[0] for v in b.column("ViewBlueprint:class_identifier").to_pylist())
             origins.update(v[0] for v in b.column("ViewBlueprint:space_origin").to_pylist())
     assert {"2D", "3D", "TimeSeries"} <= kinds
-    want = {p for p in (record.CAMERA, record.WORLD, record.FLOW, record.HEIGHT,
-                              record.VELOCITY, record.CONTROL, record.GROUND_EFFECT,
-                              record.EVENTS)}  # fmt: skip
+    want = {p for p in (entities.CAMERA, entities.WORLD, entities.FLOW, entities.HEIGHT,
+                              entities.VELOCITY, entities.CONTROL, entities.GROUND_EFFECT,
+                              entities.EVENTS)}  # fmt: skip
     assert want <= origins
 
 
@@ -208,7 +208,7 @@ def test_run_name_and_metrics_as_properties(tmp_path, steps):
              for v in b.column("RecordingInfo:name").to_pylist()]  # fmt: skip
     assert names == [["named-run"]] or names == ["named-run"]
     assert "__properties/metrics" in chunks
-    assert column(chunks[record.EVENT_LOG], "TextLog:text") == [["touchdown"]]
+    assert column(chunks[entities.EVENT_LOG], "TextLog:text") == [["touchdown"]]
     assert rrd_verify(path).returncode == 0
 
 
@@ -224,7 +224,7 @@ def test_close_mid_run_leaves_verifiable_file(tmp_path, steps):
     rec.close()  # idempotent
     assert path.exists() and not part.exists()
     assert rrd_verify(path).returncode == 0
-    assert len(times_ns(read_chunks(path)[record.FLOW_TRUE])) == 37
+    assert len(times_ns(read_chunks(path)[entities.FLOW_TRUE])) == 37
     with pytest.raises(RecorderClosedError):
         rec.log_step(steps[37])
 
@@ -265,18 +265,18 @@ def test_sigint_mid_run_leaves_verifiable_file(tmp_path):
     assert proc.returncode != 0  # it was interrupted, not finished
     assert path.exists()
     assert rrd_verify(path).returncode == 0
-    assert len(times_ns(read_chunks(path)[record.FLOW_MEASURED])) >= 150
+    assert len(times_ns(read_chunks(path)[entities.FLOW_MEASURED])) >= 150
 
 
 def test_image_every_thins_the_images(tmp_path, steps):
     path = tmp_path / "thin.rrd"
     write_recording(path, steps[:30], image_every=4)
     chunks = read_chunks(path)
-    image_times = times_ns(chunks[record.CAMERA_IMAGE])
+    image_times = times_ns(chunks[entities.CAMERA_IMAGE])
     assert image_times == [round(steps[i].t_s * 1e9) for i in range(0, 30, 4)]
     # Arrows go with the images they are drawn on.
-    assert times_ns(chunks[record.CAMERA_FLOW]) == image_times
-    assert len(times_ns(chunks[record.FLOW_MEASURED])) == 30
+    assert times_ns(chunks[entities.CAMERA_FLOW]) == image_times
+    assert len(times_ns(chunks[entities.FLOW_MEASURED])) == 30
 
 
 def test_steps_without_frames_have_no_images(tmp_path):
@@ -284,8 +284,8 @@ def test_steps_without_frames_have_no_images(tmp_path):
     path = tmp_path / "synthetic.rrd"
     write_recording(path, [synthetic_step(i, rng, frame=False) for i in range(20)])
     chunks = read_chunks(path)
-    assert times_ns(chunks.get(record.CAMERA_IMAGE, [])) == []
-    assert len(times_ns(chunks[record.HEIGHT_ABOVE_DECK])) == 20
+    assert times_ns(chunks.get(entities.CAMERA_IMAGE, [])) == []
+    assert len(times_ns(chunks[entities.HEIGHT_ABOVE_DECK])) == 20
     assert rrd_verify(path).returncode == 0
 
 
