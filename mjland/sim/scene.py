@@ -272,7 +272,7 @@ class Scene(SceneTruth):
         t = d.time
         ref = (t, *self.profile.state(t))
         self._ref = ref
-        err = abs(d.site_xpos[self._deck_site, 2] - ref[1])
+        err = abs(self._deck_xpos[2] - ref[1])
         if err > self._max_track_err:
             self._max_track_err = err
         if self._outcome is None:

@@ -41,7 +41,7 @@ class SceneTruth:
     @property
     def deck_height_m(self) -> float:
         """World z of the deck surface (m)."""
-        return float(self.data.site_xpos[self._deck_site, 2])
+        return float(self._deck_xpos[2])
 
     @property
     def deck_velocity_mps(self) -> float:
@@ -70,7 +70,7 @@ class SceneTruth:
     @property
     def vehicle_position(self) -> np.ndarray:
         """World position of the quad body origin (= the camera) (3,)."""
-        return self.data.xpos[self._quad].copy()
+        return self._quad_xpos.copy()
 
     @property
     def vehicle_z_m(self) -> float:
