@@ -268,9 +268,8 @@ class WindowedAdaptation:
             "constant": np.array([self.constant_index]),
         }[self.structure]
         try:
-            if self.structure == "constant":  # one regressor: plain weighted least squares
-                fitted, rank = min_norm(errors, regressors[cols], self.rcond)
-            elif self.split == "min_norm":
+            # One regressor ("constant") needs no split: plain weighted least squares.
+            if self.structure == "constant" or self.split == "min_norm":
                 fitted, rank = min_norm(errors, regressors[cols], self.rcond)
             else:
                 fitted, rank = state_first(errors, regressors[cols], self.rcond)
