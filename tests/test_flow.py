@@ -1,12 +1,11 @@
 """Pure flow-estimator tests (no MuJoCo): known warps of a texture give the known flow."""
 
 import math
-import subprocess
-import sys
 
 import cv2
 import numpy as np
 import pytest
+from purity import heavy_imports
 
 from mjland.config import FLOW_METHODS
 from mjland.vision.flow import METHODS, FlowEstimator, FlowParams, frame_problem
@@ -38,12 +37,9 @@ def _pair_estimate(f0, f1, dt_s, gyro=None, params=None):
 
 
 def test_flow_modules_import_no_mujoco():
-    code = (
-        "import sys; import mjland.vision.flow, mjland.vision.plane_motion, "
-        "mjland.vision.synthetic_view, mjland.vision.sensors; "
-        "assert 'mujoco' not in sys.modules and 'rerun' not in sys.modules, 'impure import'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True)
+    modules = ("mjland.vision.flow", "mjland.vision.plane_motion", "mjland.vision.synthetic_view",
+               "mjland.vision.sensors")
+    assert heavy_imports(*modules) == []
 
 
 def test_config_methods_are_the_implemented_methods():

@@ -1,10 +1,9 @@
 """The Sanchez-Cuevas ground-effect formula (pure module)."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from purity import heavy_imports
 
 from mjland.sim.ground_effect import (
     RotorGeometry,
@@ -73,6 +72,4 @@ def test_bad_geometry_is_refused():
 
 
 def test_formula_module_does_not_import_mujoco():
-    code = "import mjland.sim.ground_effect, mjland.sim.platform, sys; print('mujoco' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert heavy_imports("mjland.sim.ground_effect", "mjland.sim.platform") == []

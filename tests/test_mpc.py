@@ -1,10 +1,9 @@
 """KoopmanMPC: closed-form optimum, bounds, in-place model updates, faults, purity."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from purity import heavy_imports
 
 import mjland  # noqa: F401  (sets MUJOCO_GL before anything imports mujoco)
 from mjland.config import MPCConfig
@@ -214,14 +213,9 @@ def test_from_config_uses_the_mpc_section():
 
 
 def test_control_modules_import_neither_mujoco_nor_rerun():
-    code = (
-        "import sys, mjland.control.mpc, mjland.control.triggers, mjland.control.schemes, "
-        "mjland.control.theory; "
-        "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]; "
-        "sys.exit(1 if bad else 0)"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
+    modules = ("mjland.control.mpc", "mjland.control.triggers", "mjland.control.schemes",
+               "mjland.control.theory")
+    assert heavy_imports(*modules) == []
 
 
 def closed_form_general(

@@ -1,10 +1,9 @@
 """Koopman dictionaries: values, C, constant index, names, and purity of mjland.koopman."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from purity import heavy_imports
 
 import mjland  # noqa: F401  (sets MUJOCO_GL before anything else)
 from mjland.koopman.observables import make_observables
@@ -54,12 +53,7 @@ def test_unknown_dictionary_names_the_allowed_ones(bad):
 
 
 def test_koopman_package_imports_neither_mujoco_nor_rerun():
-    code = (
-        "import sys, mjland.koopman, mjland.koopman.adapt, mjland.koopman.edmd, "
-        "mjland.koopman.adaptation_trigger, mjland.koopman.observables, "
-        "mjland.koopman.window_solvers, mjland.koopman.scaled_constant\n"
-        "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]\n"
-        "assert not bad, bad\n"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
+    modules = ("mjland.koopman", "mjland.koopman.adapt", "mjland.koopman.edmd",
+               "mjland.koopman.adaptation_trigger", "mjland.koopman.observables",
+               "mjland.koopman.window_solvers", "mjland.koopman.scaled_constant")
+    assert heavy_imports(*modules) == []
