@@ -17,12 +17,12 @@ from typing import Any
 
 from mjland.config_checks import (
     ConfigError,
-    _choice,
-    _finite,
-    _in_range,
-    _int,
-    _nonneg,
-    _positive,
+    check_choice,
+    check_finite,
+    check_in_range,
+    check_int,
+    check_nonneg,
+    check_positive,
 )
 from mjland.config_files import dump_toml, read_toml, resolve_path
 
@@ -41,7 +41,7 @@ class SceneConfig:
     control_dt_s: float = 0.01
 
     def __post_init__(self):
-        _positive("scene", "control_dt_s", self.control_dt_s)
+        check_positive("scene", "control_dt_s", self.control_dt_s)
         if not isinstance(self.model_path, str) or not self.model_path:
             raise ConfigError(f"scene.model_path: expected a file path, got {self.model_path!r}")
 
@@ -59,15 +59,15 @@ class PlatformConfig:
     sine_omega_rad_s: float = 0.6
 
     def __post_init__(self):
-        _choice("platform", "profile", self.profile, PROFILES)
-        _int("platform", "seed", self.seed, 0)
-        _nonneg("platform", "amplitude_m", self.amplitude_m)
-        _int("platform", "n_components", self.n_components, 1)
-        _positive("platform", "omega_min_rad_s", self.omega_min_rad_s)
-        _positive("platform", "omega_max_rad_s", self.omega_max_rad_s)
+        check_choice("platform", "profile", self.profile, PROFILES)
+        check_int("platform", "seed", self.seed, 0)
+        check_nonneg("platform", "amplitude_m", self.amplitude_m)
+        check_int("platform", "n_components", self.n_components, 1)
+        check_positive("platform", "omega_min_rad_s", self.omega_min_rad_s)
+        check_positive("platform", "omega_max_rad_s", self.omega_max_rad_s)
         if self.omega_max_rad_s < self.omega_min_rad_s:
             raise ConfigError("platform.omega_max_rad_s: must be >= platform.omega_min_rad_s")
-        _positive("platform", "sine_omega_rad_s", self.sine_omega_rad_s)
+        check_positive("platform", "sine_omega_rad_s", self.sine_omega_rad_s)
 
 
 @dataclass(frozen=True)
@@ -81,8 +81,8 @@ class GroundEffectConfig:
     def __post_init__(self):
         if not isinstance(self.enabled, bool):
             raise ConfigError(f"ground_effect.enabled: expected true or false, got {self.enabled!r}")
-        _nonneg("ground_effect", "k_b", self.k_b)
-        _in_range("ground_effect", "max_factor", self.max_factor, 1.0, 10.0)
+        check_nonneg("ground_effect", "k_b", self.k_b)
+        check_in_range("ground_effect", "max_factor", self.max_factor, 1.0, 10.0)
 
 
 @dataclass(frozen=True)
@@ -104,11 +104,11 @@ class VehicleConfig:
 
     def __post_init__(self):
         for n in ("attitude_kp", "attitude_kd", "yaw_kp", "yaw_kd", "lateral_hold_gain"):
-            _nonneg("vehicle", n, getattr(self, n))
+            check_nonneg("vehicle", n, getattr(self, n))
         if not isinstance(self.lateral_hold, bool):
             raise ConfigError(f"vehicle.lateral_hold: expected true or false, got {self.lateral_hold!r}")
-        _in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
-        _in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
+        check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
+        check_in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
 
 
 @dataclass(frozen=True)
@@ -126,14 +126,14 @@ class SensorConfig:
     slope_order: int = 2
 
     def __post_init__(self):
-        _choice("sensor", "kind", self.kind, SENSORS)
-        _finite("sensor", "snr_db", self.snr_db)
-        _int("sensor", "width", self.width, 16)
-        _int("sensor", "height", self.height, 16)
-        _int("sensor", "frame_divisor", self.frame_divisor, 1)
-        _choice("sensor", "method", self.method, FLOW_METHODS)
-        _int("sensor", "keyframe_max_frames", self.keyframe_max_frames, 11)
-        _int("sensor", "slope_window", self.slope_window, 5)
+        check_choice("sensor", "kind", self.kind, SENSORS)
+        check_finite("sensor", "snr_db", self.snr_db)
+        check_int("sensor", "width", self.width, 16)
+        check_int("sensor", "height", self.height, 16)
+        check_int("sensor", "frame_divisor", self.frame_divisor, 1)
+        check_choice("sensor", "method", self.method, FLOW_METHODS)
+        check_int("sensor", "keyframe_max_frames", self.keyframe_max_frames, 11)
+        check_int("sensor", "slope_window", self.slope_window, 5)
         if self.slope_order not in (1, 2):
             raise ConfigError(
                 f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
@@ -187,12 +187,12 @@ class KoopmanConfig:
             raise ConfigError(
                 f"koopman.observables: got {self.observables!r}; allowed: {ALLOWED_NAMES_TEXT}"
             ) from None
-        _int("koopman", "window", self.window, 1)
-        _choice("koopman", "weighting", self.weighting, ("wls", "paper"))
-        _choice("koopman", "split", self.split, ("state_first", "min_norm"))
-        _int("koopman", "min_rank", self.min_rank, 1)
-        _choice("koopman", "structure", self.structure, _STRUCTURES)
-        _choice("koopman", "b_schedule", self.b_schedule, ("adapt", "flow_integral"))
+        check_int("koopman", "window", self.window, 1)
+        check_choice("koopman", "weighting", self.weighting, ("wls", "paper"))
+        check_choice("koopman", "split", self.split, ("state_first", "min_norm"))
+        check_int("koopman", "min_rank", self.min_rank, 1)
+        check_choice("koopman", "structure", self.structure, _STRUCTURES)
+        check_choice("koopman", "b_schedule", self.b_schedule, ("adapt", "flow_integral"))
         if self.b_schedule == "flow_integral" and self.structure not in _STRUCTURES[2:]:
             raise ConfigError(
                 "koopman.b_schedule: 'flow_integral' sets B from the flow history, so the law "
@@ -204,8 +204,8 @@ class KoopmanConfig:
                 f"koopman.structure: {self.structure!r} scales the constant column by h_0/h from "
                 f"the flow integral: use b_schedule = 'flow_integral', got {self.b_schedule!r}"
             )
-        _nonneg("koopman", "b_min_ratio", self.b_min_ratio)
-        _positive("koopman", "b_max_ratio", self.b_max_ratio)
+        check_nonneg("koopman", "b_min_ratio", self.b_min_ratio)
+        check_positive("koopman", "b_max_ratio", self.b_max_ratio)
         if self.b_max_ratio < self.b_min_ratio:
             raise ConfigError("koopman.b_max_ratio: must be >= koopman.b_min_ratio")
         if self.structure != "full" and make_observables(self.observables).constant_index is None:
@@ -213,8 +213,8 @@ class KoopmanConfig:
                 f"koopman.structure: {self.structure!r} needs a dictionary with a constant "
                 f"(e.g. 'affine'), got observables {self.observables!r}; use structure = 'full'"
             )
-        _in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
-        _in_range("koopman", "rcond", self.rcond, 0.0, 1.0)
+        check_in_range("koopman", "forgetting", self.forgetting, 0.0, 1.0, lo_open=True)
+        check_in_range("koopman", "rcond", self.rcond, 0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -261,21 +261,21 @@ class MPCConfig:
     osqp_scaling: int = 2
 
     def __post_init__(self):
-        _int("mpc", "horizon", self.horizon, 1)
-        _nonneg("mpc", "rate_weight", self.rate_weight)
-        _choice("mpc", "r_scaling", self.r_scaling, ("none", "input_gain"))
-        _choice("mpc", "input_reference", self.input_reference, ("zero", "steady"))
-        _positive("mpc", "osqp_eps_abs", self.osqp_eps_abs)
-        _nonneg("mpc", "osqp_eps_rel", self.osqp_eps_rel)
-        _int("mpc", "osqp_max_iter", self.osqp_max_iter, 1)
+        check_int("mpc", "horizon", self.horizon, 1)
+        check_nonneg("mpc", "rate_weight", self.rate_weight)
+        check_choice("mpc", "r_scaling", self.r_scaling, ("none", "input_gain"))
+        check_choice("mpc", "input_reference", self.input_reference, ("zero", "steady"))
+        check_positive("mpc", "osqp_eps_abs", self.osqp_eps_abs)
+        check_nonneg("mpc", "osqp_eps_rel", self.osqp_eps_rel)
+        check_int("mpc", "osqp_max_iter", self.osqp_max_iter, 1)
         if not isinstance(self.osqp_polishing, bool):
             raise ConfigError(f"mpc.osqp_polishing: expected true or false, got {self.osqp_polishing!r}")
-        _int("mpc", "osqp_scaling", self.osqp_scaling, 0)
+        check_int("mpc", "osqp_scaling", self.osqp_scaling, 0)
         for n in ("p_weight", "p_terminal"):
-            _nonneg("mpc", n, getattr(self, n))
-        _positive("mpc", "r_weight", self.r_weight)
+            check_nonneg("mpc", n, getattr(self, n))
+        check_positive("mpc", "r_weight", self.r_weight)
         for n in ("u_min_mps2", "u_max_mps2", "x_min", "x_max"):
-            _finite("mpc", n, getattr(self, n))
+            check_finite("mpc", n, getattr(self, n))
         if self.u_min_mps2 >= self.u_max_mps2:
             raise ConfigError("mpc.u_min_mps2: must be < mpc.u_max_mps2")
         if self.x_min >= self.x_max:
@@ -300,11 +300,11 @@ class TriggerConfig:
             raise ConfigError(
                 f"triggers.resolve_on_adaptation: expected true or false, got {self.resolve_on_adaptation!r}"
             )
-        _positive("triggers", "sigma", self.sigma)
-        _in_range("triggers", "beta", self.beta, 0.0, 1.0, lo_open=True)
-        _positive("triggers", "gamma", self.gamma)
-        _in_range("triggers", "alpha", self.alpha, 0.0, 1.0, lo_open=True)
-        _positive("triggers", "q_weight", self.q_weight)
+        check_positive("triggers", "sigma", self.sigma)
+        check_in_range("triggers", "beta", self.beta, 0.0, 1.0, lo_open=True)
+        check_positive("triggers", "gamma", self.gamma)
+        check_in_range("triggers", "alpha", self.alpha, 0.0, 1.0, lo_open=True)
+        check_positive("triggers", "q_weight", self.q_weight)
 
 
 @dataclass(frozen=True)
@@ -320,14 +320,14 @@ class RunConfig:
     terminal_clearance_m: float = 0.05
 
     def __post_init__(self):
-        _choice("run", "scheme", self.scheme, SCHEMES)
-        _positive("run", "h0_m", self.h0_m)
-        _finite("run", "v0_mps", self.v0_mps)
-        if _finite("run", "x_ref", self.x_ref) >= 0:
+        check_choice("run", "scheme", self.scheme, SCHEMES)
+        check_positive("run", "h0_m", self.h0_m)
+        check_finite("run", "v0_mps", self.v0_mps)
+        if check_finite("run", "x_ref", self.x_ref) >= 0:
             raise ConfigError(f"run.x_ref: must be < 0 (descent), got {self.x_ref!r}")
-        _int("run", "seed", self.seed, 0)
-        _positive("run", "max_time_s", self.max_time_s)
-        _nonneg("run", "terminal_clearance_m", self.terminal_clearance_m)
+        check_int("run", "seed", self.seed, 0)
+        check_positive("run", "max_time_s", self.max_time_s)
+        check_nonneg("run", "terminal_clearance_m", self.terminal_clearance_m)
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ class ConfigError(InputError):
     """A configuration value that is not allowed; the message names the field."""
 
 
-def _finite(section: str, name: str, value: Any) -> float:
+def check_finite(section: str, name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{section}.{name}: expected a number, got {value!r}")
     if not math.isfinite(value):
@@ -20,31 +20,31 @@ def _finite(section: str, name: str, value: Any) -> float:
     return float(value)
 
 
-def _positive(section: str, name: str, value: Any) -> None:
-    if _finite(section, name, value) <= 0:
+def check_positive(section: str, name: str, value: Any) -> None:
+    if check_finite(section, name, value) <= 0:
         raise ConfigError(f"{section}.{name}: must be > 0, got {value!r}")
 
 
-def _nonneg(section: str, name: str, value: Any) -> None:
-    if _finite(section, name, value) < 0:
+def check_nonneg(section: str, name: str, value: Any) -> None:
+    if check_finite(section, name, value) < 0:
         raise ConfigError(f"{section}.{name}: must be >= 0, got {value!r}")
 
 
-def _in_range(section: str, name: str, value: Any, lo: float, hi: float, *, lo_open=False) -> None:
-    v = _finite(section, name, value)
+def check_in_range(section: str, name: str, value: Any, lo: float, hi: float, *, lo_open=False) -> None:
+    v = check_finite(section, name, value)
     ok = (v > lo if lo_open else v >= lo) and v <= hi
     if not ok:
         left = "(" if lo_open else "["
         raise ConfigError(f"{section}.{name}: must be in {left}{lo}, {hi}], got {value!r}")
 
 
-def _choice(section: str, name: str, value: Any, allowed: tuple[str, ...]) -> None:
+def check_choice(section: str, name: str, value: Any, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ConfigError(
             f"{section}.{name}: got {value!r}; allowed: {', '.join(repr(a) for a in allowed)}"
         )
 
 
-def _int(section: str, name: str, value: Any, minimum: int) -> None:
+def check_int(section: str, name: str, value: Any, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ConfigError(f"{section}.{name}: must be an integer >= {minimum}, got {value!r}")
