@@ -73,6 +73,7 @@ class Episode:
         self.fault_reason: str | None = None
         self.touchdown_speed_mps: float | None = None
         self.last_u_mps2 = 0.0  # the command flown at the latest step, after the failsafe
+        self._solver_fault = False  # the latest step's solve failed (for the recording's event log)
 
     @property
     def max_steps(self) -> int:
@@ -153,9 +154,10 @@ class Episode:
         if self._has_last and (info := self.controller.last) is not None:  # type: ignore[union-attr]
             x_predicted, adapted, solved = info.x_predicted, info.adapted, info.solved
             prediction_error, tracking_error = info.prediction_error, info.tracking_error
+            self._solver_fault = bool(info.fault)
         else:
             x_predicted = prediction_error = _NAN
-            adapted = solved = False
+            adapted = solved = self._solver_fault = False
             x = meas.divergence
             tracking_error = x - self.run.x_ref if meas.valid and math.isfinite(x) else _NAN
         row = dict(
@@ -225,6 +227,9 @@ class Episode:
             flow_points=meas.points,
             flow_vectors=meas.vectors,
             failsafe_engaged=row["failsafe_engaged"],
+            deck_quat=scene.deck_quat,
+            solver_fault=self._solver_fault,
+            invalid_reason=meas.reason if not meas.valid else "",
         )
 
     # -- the finished landing ---------------------------------------------------------

@@ -166,6 +166,9 @@ class StepRecord:
     flow_points: np.ndarray | None = None
     flow_vectors: np.ndarray | None = None
     failsafe_engaged: bool = False
+    deck_quat: np.ndarray | None = None  # (w, x, y, z), deck to world; None: level
+    solver_fault: bool = False  # the controller's solve failed at this step (fallback input)
+    invalid_reason: str = ""  # why the measurement is invalid (FlowMeasurement.reason)
 
 
 @dataclass(frozen=True)

@@ -136,7 +136,13 @@ def _fly(
     """``land`` after its first checks: set up, fly, write the run folder."""
     import importlib
 
-    from mjland.recording.recorder import NullRecorder, RecordingWriteError, import_libraries, make_recorder
+    from mjland.recording.recorder import (
+        NullRecorder,
+        RecordingWriteError,
+        image_every_for,
+        import_libraries,
+        make_recorder,
+    )
     from mjland.sim.scene import Scene
 
     # The parts' modules (OpenCV among them) are imported once per process, before the clock starts.
@@ -156,8 +162,9 @@ def _fly(
     wall0 = time.perf_counter()
     scene = Scene(config)
     sensor = None
+    frame_hz = 1.0 / (dt * config.sensor.frame_divisor)
     rec_options = (
-        {"config_text": dump_toml(config), "image_every": config.sensor.frame_divisor, "layout": scene.layout}
+        {"config_text": dump_toml(config), "image_every": image_every_for(frame_hz), "layout": scene.layout}
         if rec_path
         else {}
     )

@@ -216,8 +216,9 @@ def test_run_name_and_metrics_as_properties(tmp_path, steps):
     rec = RerunRecorder(path, run_name="named-run")
     for s in steps[:5]:
         rec.log_step(s)
-    rec.log_event(0.05, "touchdown")
-    rec.log_summary({"outcome": "touchdown", "touchdown_speed_mps": 0.04, "seed": None})
+    rec.log_event(0.03, "a user's line")
+    rec.log_summary({"outcome": "touchdown", "touchdown_speed_mps": 0.04, "soft": True, "seed": None,
+                     "sim_time_s": 0.05})  # fmt: skip
     rec.close()
     chunks = read_chunks(path)
     props = chunks["__properties"]
@@ -225,7 +226,12 @@ def test_run_name_and_metrics_as_properties(tmp_path, steps):
              for v in b.column("RecordingInfo:name").to_pylist()]  # fmt: skip
     assert names == [["named-run"]] or names == ["named-run"]
     assert "__properties/metrics" in chunks
-    assert column(chunks[entities.EVENT_LOG], "TextLog:text") == [["touchdown"]]
+    log = chunks[entities.EVENT_LOG]
+    lines = dict(zip(times_ns(log), (v[0] for v in column(log, "TextLog:text")), strict=True))
+    assert lines[30_000_000] == "a user's line"
+    assert lines[0] == "first model adaptation (the Koopman model updated from the window)"
+    assert [v[0] for v in column(log, "TextLog:text")][-2:] == [
+        "touchdown at 0.040 m/s relative to the deck (soft)", "outcome: touchdown; soft"]  # fmt: skip
     assert rrd_verify(path).returncode == 0
 
 

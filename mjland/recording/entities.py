@@ -35,13 +35,17 @@ EVENTS = "events"
 EVENT_ADAPTATION = "events/adaptation"
 EVENT_CONTROL = "events/control"
 EVENT_INVALID = "events/measurement_invalid"
-EVENT_LOG = "events/log"
+EVENT_RATE_ADAPTATION = "events/adaptation_rate"
+EVENT_RATE_CONTROL = "events/control_rate"
+EVENT_LOG = "log"
 WORLD = "world"
 WORLD_VEHICLE = "world/vehicle"
 WORLD_VEHICLE_BODY = "world/vehicle/body"
 WORLD_VEHICLE_ROTORS = "world/vehicle/rotors"
+WORLD_TRAJECTORY = "world/trajectory"
 WORLD_DECK = "world/deck"
 WORLD_DECK_SURFACE = "world/deck/surface"
+WORLD_DECK_GRID = "world/deck/grid"
 
 # Scalar series: entity -> (StepRecord field, legend name, RGB colour).
 SCALARS: dict[str, tuple[str, str, tuple[int, int, int]]] = {
@@ -58,24 +62,40 @@ SCALARS: dict[str, tuple[str, str, tuple[int, int, int]]] = {
     GROUND_EFFECT_FACTOR: ("ground_effect_factor", "zeta = T_IGE / T_OGE", (60, 160, 60)),
 }
 
-# Event markers: entity -> (legend name, plotted level, RGB colour, marker shape).
-EVENT_MARKERS: dict[str, tuple[str, float, tuple[int, int, int], str]] = {
-    EVENT_CONTROL: ("control event (MPC solved)", 2.0, (200, 40, 40), "Circle"),
-    EVENT_ADAPTATION: ("adaptation event (model updated)", 1.0, (150, 60, 200), "Diamond"),
-    EVENT_INVALID: ("flow measurement invalid", 0.0, (90, 90, 90), "Cross"),
+# The window of the event rates (s): events in the last second, per second.
+EVENT_RATE_WINDOW_S = 1.0
+
+# Event rates: entity -> (legend name, RGB colour, the events it counts).
+EVENT_RATES: dict[str, tuple[str, tuple[int, int, int], str]] = {
+    EVENT_RATE_CONTROL: ("control events per s (MPC solved)", (200, 40, 40), EVENT_CONTROL),
+    EVENT_RATE_ADAPTATION: ("adaptation events per s (model updated)", (150, 60, 200), EVENT_ADAPTATION),
 }
 
-# Every entity a recording holds once a step with a frame and flow has been logged.
+# Event markers: entity -> (legend name, RGB colour, marker shape). Control and adaptation
+# events are drawn on their rate's curve (one dot each, apart when zoomed in); an invalid
+# measurement at 0.
+EVENT_MARKERS: dict[str, tuple[str, tuple[int, int, int], str]] = {
+    EVENT_CONTROL: ("control event", (200, 40, 40), "Circle"),
+    EVENT_ADAPTATION: ("adaptation event", (150, 60, 200), "Diamond"),
+    EVENT_INVALID: ("flow measurement invalid", (90, 90, 90), "Cross"),
+}
+
+# Every entity a recording holds once steps with a frame, flow, every kind of event and
+# the scene's layout have been logged.
 RECORDED_ENTITIES: tuple[str, ...] = (
     RUN_CONFIG,
     CAMERA_IMAGE,
     CAMERA_FLOW,
     *SCALARS,
+    *EVENT_RATES,
     *EVENT_MARKERS,
+    EVENT_LOG,
     WORLD,
     WORLD_VEHICLE,
     WORLD_VEHICLE_BODY,
     WORLD_VEHICLE_ROTORS,
+    WORLD_TRAJECTORY,
     WORLD_DECK,
     WORLD_DECK_SURFACE,
+    WORLD_DECK_GRID,
 )

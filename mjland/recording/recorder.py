@@ -18,6 +18,7 @@ Entity paths and series styles are in ``mjland.recording.entities``.
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 from collections.abc import Mapping
@@ -35,17 +36,31 @@ from mjland.recording.entities import (
     EVENT_INVALID,
     EVENT_LOG,
     EVENT_MARKERS,
+    EVENT_RATE_WINDOW_S,
+    EVENT_RATES,
     RUN_CONFIG,
     RUN_SUMMARY,
     SCALARS,
     TIMELINE,
     WORLD,
     WORLD_DECK,
+    WORLD_DECK_GRID,
     WORLD_DECK_SURFACE,
+    WORLD_TRAJECTORY,
     WORLD_VEHICLE,
     WORLD_VEHICLE_BODY,
     WORLD_VEHICLE_ROTORS,
 )
+from mjland.recording.events import EventLog, EventRate
+
+#: The flow plot's range leaves out the start (the climb at v0 and the first overshoot).
+FLOW_RANGE_SKIP_S = 2.0
+#: Steps per segment of the drawn path (each segment is logged when its last step is).
+TRAJECTORY_SEGMENT_STEPS = 10
+#: The deck's drawn grid spacing (m): lines that tilt and heave with it.
+DECK_GRID_M = 1.0
+#: The most camera images per second a landing's recording keeps (size: about 4 kB each).
+RECORDED_IMAGE_HZ = 50.0
 
 
 class RecorderClosedError(RuntimeError):
@@ -121,7 +136,12 @@ class NullRecorder:
 
 
 class RerunRecorder:
-    """Writes a landing to an ``.rrd`` file through an explicit ``rr.RecordingStream``."""
+    """Writes a landing to an ``.rrd`` file through an explicit ``rr.RecordingStream``.
+
+    The layout (``mjland.recording.blueprint``) is built at ``close`` from what the run
+    recorded, so that it shows no view without data; the event log's lines come from
+    ``mjland.recording.events``.
+    """
 
     def __init__(
         self,
@@ -152,8 +172,6 @@ class RerunRecorder:
         import cv2
         import rerun as rr
 
-        from mjland.recording.blueprint import default_blueprint
-
         self._rr = rr
         self._cv2 = cv2
         self._image_every = image_every
@@ -165,11 +183,24 @@ class RerunRecorder:
         self._closed = False
         self._frames_seen = 0
         self._steps_buffered = 0
+        self._styled: set[str] = set()
+        self._log = EventLog()
+        self._rates = {name: EventRate(EVENT_RATE_WINDOW_S) for name in EVENT_RATES}
+        self._rate_now = {EVENT_CONTROL: 0.0, EVENT_ADAPTATION: 0.0}
+        self._rate_max = 0.0
+        self._flow_seen: list[float] = []  # the flow plot's values after FLOW_RANGE_SKIP_S
+        self._flow_all: list[float] = []
+        self._t0: float | None = None
+        self._vehicle_start: tuple[float, float, float] | None = None
+        self._trail_last: np.ndarray | None = None  # the last point of the drawn path
+        self._trail: list[np.ndarray] = []
+        self._has = {"camera": False, "config": bool(config_text), "summary": False, "event_log": False,
+                     "invalid": False, "failsafe": False}  # fmt: skip
         self._reset_buffers()
 
         try:
             self._stream = rr.RecordingStream(application_id)
-            self._stream.save(self._writer.sink_path, default_blueprint=default_blueprint())
+            self._stream.save(self._writer.sink_path)
             self._stream.send_recording_name(run_name)
             props: dict[str, Any] = {"run_name": run_name, **(properties or {})}
             self._stream.send_property("mjland", rr.AnyValues(**props))
@@ -187,19 +218,40 @@ class RerunRecorder:
         if self._writer.error is not None:
             return  # the file cannot be written (e.g. a full disk): the recording has stopped
         t = float(rec.t_s)
+        if self._t0 is None:
+            self._t0 = t
+            p = rec.vehicle_pos
+            self._vehicle_start = (float(p[0]), float(p[1]), float(p[2]))
         self._t.append(t)
         for name, (field, _, _) in SCALARS.items():
             self._scalars[name].append(float(getattr(rec, field)))
-        if rec.solved:
-            self._events[EVENT_CONTROL].append(t)
-        if rec.adapted:
-            self._events[EVENT_ADAPTATION].append(t)
+        fired = {EVENT_CONTROL: bool(rec.solved), EVENT_ADAPTATION: bool(rec.adapted)}
+        for name, (_, _, counted) in EVENT_RATES.items():
+            rate = self._rates[name].update(t, fired[counted])
+            self._rate_values[name].append(rate)
+            self._rate_now[counted] = rate
+            self._rate_max = max(self._rate_max, rate)
+        for name, flag in fired.items():
+            if flag:  # the event's dot sits on its rate's curve
+                self._events[name].append((t, self._rate_now[name]))
         if not rec.measurement_valid:
-            self._events[EVENT_INVALID].append(t)
-        self._vehicle_pos.append(np.array(rec.vehicle_pos, dtype=np.float64))  # copy: a view may move
+            self._events[EVENT_INVALID].append((t, 0.0))
+            self._has["invalid"] = True
+        if rec.failsafe_engaged:
+            self._has["failsafe"] = True
+        self._log.step(t, adapted=bool(rec.adapted), valid=bool(rec.measurement_valid),
+                       solver_fault=bool(rec.solver_fault), reason=rec.invalid_reason)  # fmt: skip
+        self._note_flow(t, rec)
+        pos = np.array(rec.vehicle_pos, dtype=np.float64)  # copy: a view may move
+        self._vehicle_pos.append(pos)
+        self._trail.append(pos)
         q = rec.vehicle_quat  # MuJoCo order w, x, y, z; Rerun wants x, y, z, w.
         self._vehicle_xyzw.append((q[1], q[2], q[3], q[0]))
         self._deck_xyz.append((rec.deck_pos[0], rec.deck_pos[1], rec.deck_z_m))
+        dq = rec.deck_quat if rec.deck_quat is not None else (1.0, 0.0, 0.0, 0.0)
+        self._deck_xyzw.append((dq[1], dq[2], dq[3], dq[0]))
+        if len(self._trail) >= TRAJECTORY_SEGMENT_STEPS:
+            self._cut_trail(t)
 
         draw_image = False
         if rec.frame is not None:
@@ -218,7 +270,8 @@ class RerunRecorder:
                     f"StepRecord.flow_vectors: shape {vec.shape} must match flow_points {pts.shape}"
                 )
             self._arrow_t.append(t)
-            self._arrow_origins.append(pts)
+            # The arrow ends at the tracked point: from where the feature was to where it is.
+            self._arrow_origins.append(pts - vec * self._arrow_scale)
             self._arrow_vectors.append(vec * self._arrow_scale)
         elif draw_image:
             # A new image with no flow: clear the previous frame's arrows.
@@ -231,27 +284,28 @@ class RerunRecorder:
             self._flush()
 
     def log_event(self, t_s: float, text: str, *, level: str = "INFO") -> None:
-        """A text entry at ``t_s`` on the event log (e.g. touchdown, outcome)."""
+        """A text entry at ``t_s`` on the event log (e.g. the failsafe, an interruption)."""
         if self._closed:
             raise RecorderClosedError("log_event after close(): the recording is already finished")
-        rr = self._rr
-        self._stream.set_time(TIMELINE, duration=_seconds_to_ns(np.asarray([t_s]))[0])
-        self._stream.log(EVENT_LOG, rr.TextLog(text, level=level))
+        self._log.add(t_s, text, level)
+        self._send_log_lines()
 
     def log_summary(self, metrics: Mapping[str, Any]) -> None:
-        """The run's metrics as a static text document and a recording property."""
+        """The run's metrics as a static text document, a recording property and the final log lines."""
         if self._closed:
             raise RecorderClosedError("log_summary after close(): the recording is already finished")
         rr = self._rr
-        lines = "\n".join(f"| `{k}` | {v} |" for k, v in metrics.items())
-        doc = f"# Metrics\n\n| key | value |\n|---|---|\n{lines}\n"
-        self._stream.log(RUN_SUMMARY, rr.TextDocument(doc, media_type="text/markdown"), static=True)
+        self._stream.log(RUN_SUMMARY, rr.TextDocument(metrics_markdown(metrics), media_type="text/markdown"),
+                         static=True)  # fmt: skip
+        self._has["summary"] = True
         values = {k: v for k, v in metrics.items() if isinstance(v, str | int | float | bool)}
         if values:
             self._stream.send_property("metrics", rr.AnyValues(**values))
+        self._log.summary(metrics)
+        self._send_log_lines()
 
     def close(self) -> None:
-        """Send what is buffered, write the file and move it to ``path``; idempotent.
+        """Send what is buffered and the run's layout, write the file and move it to ``path``; idempotent.
 
         Raises ``RecordingWriteError`` (nothing left at either name) if the file cannot
         be written.
@@ -262,7 +316,12 @@ class RerunRecorder:
         try:
             try:
                 if self._writer.error is None:
+                    self._log.finish_runs()
+                    self._send_log_lines()
+                    if self._trail:
+                        self._cut_trail(self._trail_t)
                     self._flush()
+                    self._stream.send_blueprint(self._blueprint(), make_active=True, make_default=True)
             finally:
                 try:
                     self._stream.flush()
@@ -298,16 +357,75 @@ class RerunRecorder:
     def _reset_buffers(self) -> None:
         self._t: list[float] = []
         self._scalars: dict[str, list[float]] = {name: [] for name in SCALARS}
-        self._events: dict[str, list[float]] = {name: [] for name in EVENT_MARKERS}
+        self._rate_values: dict[str, list[float]] = {name: [] for name in EVENT_RATES}
+        self._events: dict[str, list[tuple[float, float]]] = {name: [] for name in EVENT_MARKERS}
         self._vehicle_pos: list[np.ndarray] = []
         self._vehicle_xyzw: list[tuple[float, float, float, float]] = []
         self._deck_xyz: list[tuple[float, float, float]] = []
+        self._deck_xyzw: list[tuple[float, float, float, float]] = []
         self._image_t: list[float] = []
         self._image_jpeg: list[bytes] = []
         self._arrow_t: list[float] = []
         self._arrow_origins: list[np.ndarray] = []
         self._arrow_vectors: list[np.ndarray] = []
+        self._segment_t: list[float] = []
+        self._segments: list[np.ndarray] = []
         self._steps_buffered = 0
+
+    def _note_flow(self, t: float, rec: StepRecord) -> None:
+        """The flow plot's values, for its range (finite ones; the first seconds apart)."""
+        values = [v for v in (rec.x_measured, rec.x_true, rec.x_ref) if math.isfinite(v)]
+        self._flow_all.extend(values)
+        if self._t0 is not None and t - self._t0 >= FLOW_RANGE_SKIP_S:
+            self._flow_seen.extend(values)
+
+    def _cut_trail(self, t: float) -> None:
+        """The path's points so far become one segment, joined to the previous one."""
+        pts = np.asarray(self._trail)
+        if self._trail_last is not None:
+            pts = np.vstack([self._trail_last, pts])
+        self._segment_t.append(t)
+        self._segments.append(pts)
+        self._trail_last = pts[-1].copy()
+        self._trail = []
+
+    @property
+    def _trail_t(self) -> float:
+        return self._t[-1] if self._t else (self._segment_t[-1] if self._segment_t else 0.0)
+
+    def _flow_range(self) -> tuple[float, float] | None:
+        """The flow plot's y range: the descent's values (0.5-99.5 %), with room for the legend below."""
+        values = np.asarray(self._flow_seen if len(self._flow_seen) >= 30 else self._flow_all)
+        if values.size == 0:
+            return None
+        lo, hi = (float(v) for v in np.percentile(values, [0.5, 99.5]))
+        span = max(hi - lo, 0.02)
+        return lo - 0.6 * span, hi + 0.2 * span
+
+    def _blueprint(self):
+        from mjland.recording.blueprint import RecordedRun, run_blueprint
+
+        return run_blueprint(RecordedRun(
+            **self._has,
+            flow_range=self._flow_range(),
+            rate_max=self._rate_max,
+            vehicle_start=self._vehicle_start,
+        ))  # fmt: skip
+
+    def _style(self, name: str, style) -> None:
+        """A series' or entity's static style, logged once, with its first data (no empty entities)."""
+        if name not in self._styled:
+            self._stream.log(name, style, static=True)
+            self._styled.add(name)
+
+    def _send_log_lines(self) -> None:
+        rr, s = self._rr, self._stream
+        for line in self._log.take():
+            s.set_time(TIMELINE, duration=_seconds_to_ns(np.asarray([line.t_s]))[0])
+            s.log(EVENT_LOG, rr.TextLog(line.text, level=line.level))
+            self._has["event_log"] = True
+        if self._has["event_log"]:
+            s.reset_time()
 
     def _encode_jpeg(self, frame: np.ndarray) -> bytes:
         img = np.asarray(frame)
@@ -331,6 +449,12 @@ class RerunRecorder:
         if self._t:
             times = self._time(self._t)
             for name, values in self._scalars.items():
+                _, label, color = SCALARS[name]
+                self._style(name, rr.SeriesLines(names=label, colors=[color]))
+                s.send_columns(name, times, rr.Scalars.columns(scalars=np.asarray(values)))
+            for name, values in self._rate_values.items():
+                label, color, _ = EVENT_RATES[name]
+                self._style(name, rr.SeriesLines(names=label, colors=[color], widths=1.5))
                 s.send_columns(name, times, rr.Scalars.columns(scalars=np.asarray(values)))
             s.send_columns(
                 WORLD_VEHICLE,
@@ -343,13 +467,27 @@ class RerunRecorder:
             s.send_columns(
                 WORLD_DECK,
                 times,
-                rr.Transform3D.columns(translation=np.asarray(self._deck_xyz, dtype=np.float64)),
+                rr.Transform3D.columns(
+                    translation=np.asarray(self._deck_xyz, dtype=np.float64),
+                    quaternion=np.asarray(self._deck_xyzw, dtype=np.float64),
+                ),
             )
-        for name, event_t in self._events.items():
-            if event_t:
-                level = np.full(len(event_t), EVENT_MARKERS[name][1])
-                s.send_columns(name, self._time(event_t), rr.Scalars.columns(scalars=level))
+        for name, events in self._events.items():
+            if events:
+                label, color, marker = EVENT_MARKERS[name]
+                style = rr.SeriesPoints(names=label, colors=[color], markers=marker, marker_sizes=2.0)
+                self._style(name, style)
+                t, level = zip(*events, strict=True)
+                s.send_columns(name, self._time(list(t)), rr.Scalars.columns(scalars=np.asarray(level)))
+        if self._segments:
+            self._style(WORLD_TRAJECTORY, rr.LineStrips3D.from_fields(colors=[(230, 120, 30)], radii=0.01))
+            s.send_columns(
+                WORLD_TRAJECTORY,
+                self._time(self._segment_t),
+                rr.LineStrips3D.columns(strips=self._segments).partition([1] * len(self._segments)),
+            )
         if self._image_t:
+            self._has["camera"] = True
             s.send_columns(
                 CAMERA_IMAGE,
                 self._time(self._image_t),
@@ -358,6 +496,7 @@ class RerunRecorder:
                 ),
             )
         if self._arrow_t:
+            self._style(CAMERA_FLOW, rr.Arrows2D.from_fields(colors=[(255, 40, 40)], radii=0.4))
             lengths = [len(o) for o in self._arrow_origins]
             s.send_columns(
                 CAMERA_FLOW,
@@ -376,25 +515,17 @@ class RerunRecorder:
         layout: SceneLayout | None,
     ) -> None:
         rr, s = self._rr, self._stream
-        doc = f"# {run_name}\n\nmjland landing recording, timeline `{TIMELINE}` (s).\n"
         if config_text:
-            doc += f"\n## Configuration\n\n```toml\n{config_text.rstrip()}\n```\n"
-        s.log(RUN_CONFIG, rr.TextDocument(doc, media_type="text/markdown"), static=True)
-        for name, (_, label, color) in SCALARS.items():
-            s.log(name, rr.SeriesLines(names=label, colors=[color]), static=True)
-        for name, (label, _, color, marker) in EVENT_MARKERS.items():
-            s.log(
-                name,
-                rr.SeriesPoints(names=label, colors=[color], markers=marker, marker_sizes=4.0),
-                static=True,
-            )
-        s.log(CAMERA_FLOW, rr.Arrows2D.from_fields(colors=[(255, 40, 40)], radii=0.5), static=True)
+            doc = (f"# {run_name}: configuration\n\nmjland landing recording, timeline `{TIMELINE}` (s); "
+                   "re-run it with `mjland land --config config.toml`.\n\n"
+                   f"```toml\n{config_text.rstrip()}\n```\n")  # fmt: skip
+            s.log(RUN_CONFIG, rr.TextDocument(doc, media_type="text/markdown"), static=True)
         s.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         if layout is not None:
             self._log_layout(layout)
 
     def _log_layout(self, layout: SceneLayout) -> None:
-        """The vehicle (hub, arms to the rotors, rotor discs) and the deck box, from the model."""
+        """The vehicle (hub, arms to the rotors, rotor discs) and the deck box with a grid, from the model."""
         rr, s = self._rr, self._stream
         rotors = np.array([[x, y, 0.0] for x, y in layout.rotor_xy_m])
         arms = [np.hypot(x, y) for x, y in layout.rotor_xy_m]
@@ -427,11 +558,35 @@ class RerunRecorder:
             rr.Boxes3D(
                 half_sizes=[[hx, hy, hz]],
                 centers=[[0.0, 0.0, -hz]],
-                colors=[(120, 140, 160)],
+                colors=[(150, 165, 180)],
                 fill_mode="solid",
             ),
             static=True,
         )
+        # Lines on the deck's top face: they heave, roll and pitch with it (the box alone hides its tilt).
+        xs = np.arange(-np.floor(hx / DECK_GRID_M), np.floor(hx / DECK_GRID_M) + 1) * DECK_GRID_M
+        ys = np.arange(-np.floor(hy / DECK_GRID_M), np.floor(hy / DECK_GRID_M) + 1) * DECK_GRID_M
+        lift = 0.002  # just above the face, so that the lines are not hidden in it
+        strips = [[[x, -hy, lift], [x, hy, lift]] for x in xs] + [[[-hx, y, lift], [hx, y, lift]] for y in ys]
+        s.log(WORLD_DECK_GRID, rr.LineStrips3D(strips, colors=[(70, 80, 95)], radii=0.008), static=True)
+
+
+def metrics_markdown(metrics: Mapping[str, Any]) -> str:
+    """The final metrics as a Markdown document: every key, numbers to 4 significant digits."""
+    rows: list[tuple[str, Any]] = []
+    for key, value in metrics.items():
+        if isinstance(value, Mapping):
+            rows.extend((f"{key}.{k}", v) for k, v in value.items())
+        else:
+            rows.append((key, value))
+    lines = "\n".join(f"| `{k}` | {_fmt(v)} |" for k, v in rows)
+    return f"# Final metrics\n\n| key | value |\n|---|---|\n{lines}\n"
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float) and not isinstance(value, bool):
+        return f"{value:.4g}"
+    return str(value)
 
 
 def _seconds_to_ns(t_s: np.ndarray) -> np.ndarray:
@@ -445,6 +600,11 @@ def import_libraries() -> None:
 
     for module in ("rerun", "mjland.recording.blueprint"):
         importlib.import_module(module)
+
+
+def image_every_for(frame_hz: float) -> int:
+    """Keep every n-th camera frame so that at most ``RECORDED_IMAGE_HZ`` images per second are recorded."""
+    return max(1, math.ceil(frame_hz / RECORDED_IMAGE_HZ - 1e-9))
 
 
 def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRecorder | NullRecorder:

@@ -101,6 +101,11 @@ class KinematicTruth:
         return self.data.xpos[self._deck].copy()
 
     @property
+    def deck_quat(self) -> np.ndarray:
+        """Deck orientation quaternion (w, x, y, z), deck to world (4,): its roll and pitch, if any."""
+        return self.data.xquat[self._deck].copy()
+
+    @property
     def camera_position(self) -> np.ndarray:
         """World position of camera ``down`` (3,) (the quad body origin)."""
         return self.data.cam_xpos[self._cam].copy()
