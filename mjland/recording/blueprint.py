@@ -76,9 +76,12 @@ def _plots(run: RecordedRun) -> rrb.Container:
               f"+ /{ent.EVENT_CONTROL}", f"+ /{ent.EVENT_ADAPTATION}"]  # fmt: skip
     if run.invalid:
         events.append(f"+ /{ent.EVENT_INVALID}")
-    rate_range = (0.0, max(run.rate_max or 0.0, 1.0) * 1.6)  # headroom above the curves for the legend
-    rates = _plot(ent.EVENTS, f"Events per second (last {ent.EVENT_RATE_WINDOW_S:g} s); a dot per event",
-                  events, legend=corner.RightTop, y_range=rate_range)  # fmt: skip
+    rate_range = (0.0, max(run.rate_max or 0.0, 1.0) * 1.15)
+    # Five legend entries would cover the curves: the name says which colour is which.
+    title = (f"Events per second over the last {ent.EVENT_RATE_WINDOW_S:g} s, a dot per event: "
+             "control (MPC solved) red, adaptation (model updated) purple"
+             + (", invalid measurement grey at 0" if run.invalid else ""))  # fmt: skip
+    rates = _plot(ent.EVENTS, title, events, legend=None, y_range=rate_range)
     control = [f"+ /{ent.CONTROL_U}"] + ([f"+ /{ent.CONTROL_FAILSAFE}"] if run.failsafe else [])
     more = rrb.Tabs(
         _plot(ent.VELOCITY, "Velocity relative to the deck hdot (m/s)", legend=None),
