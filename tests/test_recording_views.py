@@ -56,7 +56,8 @@ def read_views(path) -> list[dict]:
             v["origin"] = b.column("ViewBlueprint:space_origin").to_pylist()[-1][0].strip("/")
             v["name"] = b.column("ViewBlueprint:display_name").to_pylist()[-1][0]
         if "ViewContents:query" in b.schema.names:
-            views.setdefault(path_.rsplit("/", 1)[0], {})["queries"] = b.column("ViewContents:query").to_pylist()[-1]
+            queries = b.column("ViewContents:query").to_pylist()[-1]
+            views.setdefault(path_.rsplit("/", 1)[0], {})["queries"] = queries
     return list(views.values())
 
 
@@ -85,7 +86,8 @@ def check_every_view_has_data(path) -> tuple[list[dict], dict]:
     for v in views:
         hits = matched(v, entities)
         wanted = VIEW_DATA[v["class"]]
-        with_data = [e for e in hits if any(c in entities[e]["temporal"] | entities[e]["static"] for c in wanted)]
+        with_data = [e for e in hits
+                     if any(c in entities[e]["temporal"] | entities[e]["static"] for c in wanted)]  # fmt: skip
         assert with_data, f"view {v['name']!r} ({v['class']}, {v['queries']}) has no data"
         if v["class"] == "TimeSeries":
             # Every series the plot queries has values: no legend entry without a curve.
