@@ -86,8 +86,10 @@ def check_every_view_has_data(path) -> tuple[list[dict], dict]:
     for v in views:
         hits = matched(v, entities)
         wanted = VIEW_DATA[v["class"]]
-        with_data = [e for e in hits
-                     if any(c in entities[e]["temporal"] | entities[e]["static"] for c in wanted)]  # fmt: skip
+        def drawn(e: str) -> bool:
+            return any(c in entities[e]["temporal"] | entities[e]["static"] for c in wanted)
+
+        with_data = [e for e in hits if drawn(e)]
         assert with_data, f"view {v['name']!r} ({v['class']}, {v['queries']}) has no data"
         if v["class"] == "TimeSeries":
             # Every series the plot queries has values: no legend entry without a curve.
