@@ -85,11 +85,8 @@ def check_every_view_has_data(path) -> tuple[list[dict], dict]:
     assert views
     for v in views:
         hits = matched(v, entities)
-        wanted = VIEW_DATA[v["class"]]
-        def drawn(e: str) -> bool:
-            return any(c in entities[e]["temporal"] | entities[e]["static"] for c in wanted)
-
-        with_data = [e for e in hits if drawn(e)]
+        wanted = set(VIEW_DATA[v["class"]])
+        with_data = [e for e in hits if wanted & (entities[e]["temporal"] | entities[e]["static"])]
         assert with_data, f"view {v['name']!r} ({v['class']}, {v['queries']}) has no data"
         if v["class"] == "TimeSeries":
             # Every series the plot queries has values: no legend entry without a curve.
