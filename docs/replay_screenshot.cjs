@@ -7,8 +7,10 @@
 //       [RUN_DIR=runs/example] [OUT=docs/replay_example.png] [AT_S=7]
 //
 // WebGL comes from SwiftShader (software), so no GPU is needed. The viewer streams the
-// recording over gRPC; the script waits until the page has been quiet for a while, puts
-// the time cursor at AT_S seconds of sim_time, and saves a 1600 x 1000 PNG.
+// recording over gRPC; the script waits LOAD_WAIT_MS (default 60 s; on a loaded 2-core
+// host 200 s) for it to load, puts
+// the time cursor at AT_S seconds of sim_time (0: leave it at the end), and saves a
+// 1600 x 1000 PNG.
 
 const { spawn } = require("node:child_process");
 const path = require("node:path");
@@ -35,8 +37,7 @@ function serve() {
 
 (async () => {
   const { proc, url } = await serve();
-  // #when= puts the time cursor on sim_time (Viewer URLs); the blueprint has no field for it.
-  const page_url = url + encodeURIComponent(`#when=sim_time@${atS}s`);
+  const page_url = url;
   const browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
     headless: true,
@@ -52,6 +53,15 @@ function serve() {
     });
     await page.goto(page_url, { waitUntil: "load", timeout: 120000 });
     await page.waitForTimeout(LOAD_WAIT_MS); // the wasm viewer, then the recording's chunks
+    if (Number(atS) > 0) {
+      // The viewer plays to the end of what it has loaded; a click on the collapsed time
+      // panel's bar moves the cursor (it runs from x = 294 to 1391 px at this window size,
+      // 0 s to the end, END_S: the run's last step).
+      const endS = Number(process.env.END_S || 13.53);
+      const x = 294 + (Number(atS) / endS) * (1391 - 294);
+      await page.mouse.click(x, 986);
+      await page.waitForTimeout(20000); // the views redraw at that time (software WebGL)
+    }
     await page.screenshot({ path: path.resolve(repo, out), timeout: 180000 }); // software WebGL is slow
     console.log(`wrote ${out} from ${page_url}`);
   } finally {

@@ -205,7 +205,7 @@ def test_default_blueprint_lays_out_the_views(recording):
             kinds.update(v[0] for v in b.column("ViewBlueprint:class_identifier").to_pylist())
             origins.update(v[0] for v in b.column("ViewBlueprint:space_origin").to_pylist())
     assert {"2D", "3D", "TimeSeries"} <= kinds
-    want = {p for p in (entities.CAMERA, entities.WORLD, entities.FLOW, entities.HEIGHT,
+    want = {p for p in (entities.CAMERA, entities.WORLD_VEHICLE, entities.FLOW, entities.HEIGHT,
                               entities.VELOCITY, entities.CONTROL, entities.GROUND_EFFECT,
                               entities.EVENTS)}  # fmt: skip
     assert want <= origins

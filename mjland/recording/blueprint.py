@@ -5,8 +5,8 @@ a run without invalid measurements no marker for them), so every view shown has 
 The plots are sized and ranged for their signals: the flow plot on the descent's range
 (not the first second's climb and overshoot), legends in a corner the curves leave free
 and only where a plot has more than one series, every plot's time axis linked, so a zoom
-in one zooms all. The 3D view follows the vehicle from a few metres away and draws its
-path up to the time cursor.
+in one zooms all. The 3D view follows the vehicle from a few metres away (it is drawn in
+the vehicle's frame) and draws its path up to the time cursor.
 """
 
 from __future__ import annotations
@@ -33,11 +33,10 @@ class RecordedRun:
     failsafe: bool = True  # the failsafe engaged at some step
     flow_range: tuple[float, float] | None = None  # y range of the flow plot
     rate_max: float | None = None  # the highest event rate (1/s)
-    vehicle_start: tuple[float, float, float] | None = None  # the first pose's position (m)
 
 
 #: The eye of the 3D view relative to the vehicle (m): behind, to the side and above it.
-EYE_OFFSET_M = (3.0, -4.0, 1.5)
+EYE_OFFSET_M = (1.8, -2.4, 1.0)
 
 
 def _time_axis() -> rrb.TimeAxis:
@@ -94,23 +93,20 @@ def _plots(run: RecordedRun) -> rrb.Container:
 
 
 def _scene(run: RecordedRun) -> rrb.Spatial3DView:
-    eye = None
-    if run.vehicle_start is not None:
-        x, y, z = run.vehicle_start
-        dx, dy, dz = EYE_OFFSET_M
-        eye = rrb.EyeControls3D(
-            position=[x + dx, y + dy, z + dz],
-            look_target=[x, y, z],
-            eye_up=[0.0, 0.0, 1.0],
-            tracking_entity=f"/{ent.WORLD_VEHICLE}",
-        )
+    # The view is in the vehicle's frame, so the eye (set relative to it) follows it by
+    # construction; the world (deck, path) is drawn through the transforms. Rerun's
+    # tracking_entity alone keeps the eye framing the whole 20 m deck.
+    dx, dy, dz = EYE_OFFSET_M
+    eye = rrb.EyeControls3D(position=[dx, dy, dz], look_target=[0.0, 0.0, -0.3], eye_up=[0.0, 0.0, 1.0])
     # The path is drawn as segments logged as the vehicle flies: all of them up to the cursor.
     trail = rrb.VisibleTimeRange(ent.TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
                                  end=rrb.TimeRangeBoundary.cursor_relative())  # fmt: skip
     return rrb.Spatial3DView(
-        origin=ent.WORLD,
-        name="Scene: the vehicle followed, its path, the deck (z up)",
+        origin=ent.WORLD_VEHICLE,
+        contents=f"/{ent.WORLD}/**",
+        name="Scene following the vehicle: its path (orange), the deck heaving and tilting",
         eye_controls=eye,
+        line_grid=False,  # the deck's own grid shows its motion; the view's would sit at the vehicle
         time_ranges=trail,
     )
 

@@ -191,7 +191,6 @@ class RerunRecorder:
         self._flow_seen: list[float] = []  # the flow plot's values after FLOW_RANGE_SKIP_S
         self._flow_all: list[float] = []
         self._t0: float | None = None
-        self._vehicle_start: tuple[float, float, float] | None = None
         self._trail_last: np.ndarray | None = None  # the last point of the drawn path
         self._trail: list[np.ndarray] = []
         self._has = {"camera": False, "config": bool(config_text), "summary": False, "event_log": False,
@@ -220,8 +219,6 @@ class RerunRecorder:
         t = float(rec.t_s)
         if self._t0 is None:
             self._t0 = t
-            p = rec.vehicle_pos
-            self._vehicle_start = (float(p[0]), float(p[1]), float(p[2]))
         self._t.append(t)
         for name, (field, _, _) in SCALARS.items():
             self._scalars[name].append(float(getattr(rec, field)))
@@ -409,7 +406,6 @@ class RerunRecorder:
             **self._has,
             flow_range=self._flow_range(),
             rate_max=self._rate_max,
-            vehicle_start=self._vehicle_start,
         ))  # fmt: skip
 
     def _style(self, name: str, style) -> None:
