@@ -147,6 +147,19 @@ def test_no_url_while_another_program_holds_the_port(run_dir, monkeypatch, capsy
     assert "http://" not in capsys.readouterr().out
 
 
+def test_a_server_that_never_listens_times_out_with_what_it_holds(run_dir, tmp_path, monkeypatch, capsys):
+    # A stand-in "rerun" that runs but never listens: the wait ends at the deadline, says so.
+    fake = tmp_path / "rerun"
+    fake.write_text("#!/bin/sh\nexec sleep 30\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("RERUN_CLI_PATH", str(fake))
+    monkeypatch.setattr(rp, "_SERVER_START_TIMEOUT_S", 1.0)
+    with pytest.raises(rp.ReplayServerError, match=r"not listening on 127\.0\.0\.1:\d+ after 1 s "
+                                                   r"\(still running, listening on no port\)"):  # fmt: skip
+        rp.replay(run_dir, web=True, port=rp.free_port("127.0.0.1"))
+    assert "http://" not in capsys.readouterr().out
+
+
 def _read_lines(stream, q):
     for line in stream:
         q.put(line)

@@ -222,14 +222,17 @@ def _serve_web(rrd: Path, *, bind: str, port: int | None) -> int:
                         _announce(rrd, web_viewer_url(host, web_port, grpc_port), wildcard)
                         return proc.wait()
                     timed_out = proc.poll() is None
+                    # What a server that did not start in time holds, for the message.
+                    held = sorted(listening_ports(proc.pid) or ()) if timed_out else []
                 finally:
                     _stop(proc)
                 if port and not port_is_free(bind, port):
                     raise ReplayServerError(_in_use(bind, port))
                 if timed_out:
+                    ports = ", ".join(map(str, held)) if held else "no port"
                     raise ReplayServerError(
                         f"replay: the rerun web viewer was not listening on {bind}:{web_port} "
-                        f"after {_SERVER_START_TIMEOUT_S:g} s"
+                        f"after {_SERVER_START_TIMEOUT_S:g} s (still running, listening on {ports})"
                     )
             raise ReplayServerError(
                 f"replay: the rerun web viewer did not start on {bind}:{web_port} "
