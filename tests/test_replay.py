@@ -138,6 +138,10 @@ def test_no_url_while_another_program_holds_the_port(run_dir, monkeypatch, capsy
     # Without the up-front check, rerun fails to bind; a connection to the port would
     # still succeed (the other program answers): the URL must not be printed.
     monkeypatch.setattr(rp, "port_is_free", lambda bind, port: True)
+    # rerun's own failure to bind is what is tested, not its start-up time: on a loaded host
+    # its start (reading the file, then the bind) can pass the 20 s default, which would
+    # end in the timeout's message instead.
+    monkeypatch.setattr(rp, "_SERVER_START_TIMEOUT_S", 120.0)
     with socket.socket() as other:
         other.bind(("127.0.0.1", 0))
         other.listen()
