@@ -254,6 +254,9 @@ class Episode:
         )
         metrics["solver_faults"] = report.solver_faults if report is not None else None
         metrics["invalid_frames"] = self.sensor.invalid_frames
+        dropped = getattr(self.sensor, "dropped_frames", None)
+        if dropped is not None:  # only with the camera's imperfections on ([camera])
+            metrics["dropped_frames"] = dropped
         fs = self.failsafe.stats
         metrics["failsafe_engagements"] = fs.engagements
         metrics["failsafe_time_s"] = fs.engaged_steps * self.dt_s

@@ -31,6 +31,8 @@ def bad_toml(tmp_path):
         (["land", "--out", "{a_file}"], "out"),
         (["land", "--set", "run.h0_m"], "--set"),
         (["land", "--set", "mpc.horizon=0"], "mpc.horizon"),
+        (["land", "--sensor", "vision", "--set", "camera.drop_probability=0.95"], "camera.drop_probability"),
+        (["land", "--set", "camera.latency_s=1.0"], "camera.latency_s"),
         (["bench", "gpu"], "gpu"),
         (["replay", "{missing}"], "replay"),
         (["replay", "{a_file}"], "replay"),

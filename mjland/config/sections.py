@@ -11,6 +11,7 @@ defaults: every default is an immutable literal.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -171,6 +172,69 @@ class SensorConfig:
             raise ConfigError(
                 f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
             )
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The camera's imperfections between the render and the flow estimator (vision only; all off).
+
+    Applied in this order (mjland/vision/camera_effects.py; docs/vision.md "Camera
+    imperfections"): lighting (gain and offset random walks, and a sudden exposure change
+    at ``light_step_time_s``: gain ``light_step_gain``, offset ``light_step_offset_dn``),
+    motion blur over ``blur_exposure_s`` (``blur_samples`` sub-frames), pixel noise
+    (read noise and shot noise, DN of 0-255), dropped frames, then a delay of the frame
+    stream by ``latency_s`` (rounded up to whole control steps). Seeded by ``run.seed``.
+    """
+
+    read_noise_dn: float = 0.0
+    shot_noise_dn: float = 0.0
+    gain_drift_per_sqrt_s: float = 0.0
+    offset_drift_dn_per_sqrt_s: float = 0.0
+    light_step_time_s: float = 0.0
+    light_step_gain: float = 1.0
+    light_step_offset_dn: float = 0.0
+    blur_exposure_s: float = 0.0
+    blur_samples: int = 5
+    latency_s: float = 0.0
+    drop_probability: float = 0.0
+
+    def __post_init__(self):
+        # Ranges: noise up to a quarter of the 8-bit range; a step from 1/20 to 20 times the
+        # light; an exposure up to 100 ms; a delay up to 0.5 s; up to 90 % of frames lost.
+        check_nonneg("camera", "read_noise_dn", self.read_noise_dn, 64.0)
+        check_nonneg("camera", "shot_noise_dn", self.shot_noise_dn, 16.0)
+        check_nonneg("camera", "gain_drift_per_sqrt_s", self.gain_drift_per_sqrt_s, 1.0)
+        check_nonneg("camera", "offset_drift_dn_per_sqrt_s", self.offset_drift_dn_per_sqrt_s, 64.0)
+        check_nonneg("camera", "light_step_time_s", self.light_step_time_s, MAX_TIME_CAP_S)
+        check_in_range("camera", "light_step_gain", self.light_step_gain, 0.05, 20.0)
+        check_in_range("camera", "light_step_offset_dn", self.light_step_offset_dn, -255.0, 255.0)
+        check_nonneg("camera", "blur_exposure_s", self.blur_exposure_s, 0.1)
+        check_int("camera", "blur_samples", self.blur_samples, 2, 64)
+        check_nonneg("camera", "latency_s", self.latency_s, 0.5)
+        check_nonneg("camera", "drop_probability", self.drop_probability, 0.9)
+
+    @property
+    def enabled(self) -> bool:
+        """True when any effect would change a frame or when it arrives."""
+        return self.effects_params().enabled or self.latency_s > 0.0
+
+    def effects_params(self):
+        """The frame effects as ``CameraEffectsParams`` (latency is the sensor's delay line, not here)."""
+        from mjland.vision.camera_effects import CameraEffectsParams
+
+        step = self.light_step_gain != 1.0 or self.light_step_offset_dn != 0.0
+        return CameraEffectsParams(
+            read_noise_dn=float(self.read_noise_dn),
+            shot_noise_dn=float(self.shot_noise_dn),
+            gain_drift_per_sqrt_s=float(self.gain_drift_per_sqrt_s),
+            offset_drift_dn_per_sqrt_s=float(self.offset_drift_dn_per_sqrt_s),
+            light_step_time_s=float(self.light_step_time_s) if step else math.inf,
+            light_step_gain=float(self.light_step_gain),
+            light_step_offset_dn=float(self.light_step_offset_dn),
+            blur_exposure_s=float(self.blur_exposure_s),
+            blur_samples=self.blur_samples,
+            drop_probability=float(self.drop_probability),
+        )
 
 
 @dataclass(frozen=True)
@@ -372,6 +436,7 @@ class Config:
     ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
     vehicle: VehicleConfig = field(default_factory=VehicleConfig)
     sensor: SensorConfig = field(default_factory=SensorConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
     koopman: KoopmanConfig = field(default_factory=KoopmanConfig)
     mpc: MPCConfig = field(default_factory=MPCConfig)
     triggers: TriggerConfig = field(default_factory=TriggerConfig)
@@ -449,6 +514,7 @@ __all__ = [
     "GroundEffectConfig",
     "VehicleConfig",
     "SensorConfig",
+    "CameraConfig",
     "KoopmanConfig",
     "MPCConfig",
     "TriggerConfig",

@@ -95,6 +95,21 @@ def affine_image_motion(shift_px: tuple[float, float], scale: float, center_px: 
     return np.array([[scale, 0.0, cx - scale * cx + dx], [0.0, scale, cy - scale * cy + dy]])
 
 
+def image_velocity_at_centre(
+    ventral_flow: tuple[float, float], flow: float, rate_cam_radps, intrinsics
+) -> tuple[float, float, float]:
+    """How the image moves at the principal point: (u px/s, v px/s, expansion 1/s), for the blur.
+
+    ``ventral_flow``: the camera's velocity relative to the deck over h, image axes (1/s);
+    ``flow``: x = hdot / h (1/s); ``rate_cam_radps``: the camera's angular rate in OpenCV
+    camera axes. A deck point straight below moves as ``Xdot = -w x X - v``: at the centre
+    ``f (-w_y - v_x / h, w_x - v_y / h)``; the image expands at ``-x`` (a descent: x < 0).
+    """
+    vx, vy = ventral_flow
+    wx, wy, _ = (float(v) for v in rate_cam_radps)
+    return (intrinsics.fx_px * (-wy - vx), intrinsics.fy_px * (wx - vy), -float(flow))
+
+
 class CameraEffects:
     """A camera's imperfections applied to rendered frames, seeded; ``reset()`` empties the pipeline."""
 

@@ -6,17 +6,23 @@ SNR, ``sigma = rms(x_ref) / 10^(SNR/20)`` (DESIGN.md section 1), seeded.
 (``mjland.interfaces.FlowEstimator``; by default the vision estimator: gyro
 derotation, attitude, the inertial flow filter) on the frames and MuJoCo's IMU; on a
 bad frame it returns the estimator's best value with ``valid=False`` and counts the
-frame. The controller never knows which one it has.
+frame. With ``[camera]`` imperfections on (``mjland.config.CameraConfig``) the frames
+pass through ``mjland.vision.camera_effects`` between the render and the estimator: a
+dropped frame reaches the estimator as a missing one (``update(None, ...)``, counted in
+``dropped_frames``), and ``latency_s`` delays the frame stream (a frame rendered at step k
+reaches the estimator at step k + ceil(latency / control period)). The controller never
+knows which one it has.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any
 
 import numpy as np
 
-from mjland.config import Config, SensorConfig
+from mjland.config import CameraConfig, Config, SensorConfig
 from mjland.estimation.attitude import AttitudeParams
 from mjland.interfaces import FlowEstimator
 from mjland.vision.estimators import VisionEstimator
@@ -93,8 +99,11 @@ class VisionSensor:
         params: FlowParams | None = None,
         *,
         estimator: FlowEstimator | None = None,
+        camera: CameraConfig | None = None,
+        seed: int = 0,
     ):
         from mjland.vision.camera import Camera
+        from mjland.vision.camera_effects import CameraEffects
 
         if not getattr(scene, "textured", True):
             raise ValueError(
@@ -118,6 +127,15 @@ class VisionSensor:
             flow_params=p,
             attitude_params=AttitudeParams(gravity_mps2=gravity),
         )
+        # The camera's imperfections (None: off, the frames go to the estimator as rendered).
+        self.camera_config = camera or CameraConfig()
+        self.effects: CameraEffects | None = None
+        self.latency_steps = 0
+        if self.camera_config.enabled:
+            # Its own stream, apart from anything else drawn from the run's seed.
+            stream = int(np.random.SeedSequence([int(seed), 0xCA3E7A]).generate_state(1)[0])
+            self.effects = CameraEffects(self.camera_config.effects_params(), stream)
+            self.latency_steps = math.ceil(self.camera_config.latency_s / self.control_dt_s - 1e-9)
         self.reset()
 
     def reset(self) -> None:
@@ -129,9 +147,19 @@ class VisionSensor:
         self.last_frame: np.ndarray | None = None
         self.last_reason = ""
         self._last = FlowMeasurement(0.0, valid=False, reason="no frame yet")
+        self._pipeline: deque = deque()  # (step due at the estimator, frame) of frames in flight
+        if self.effects is not None:
+            self.effects.reset()
+
+    @property
+    def dropped_frames(self) -> int | None:
+        """Frames the camera lost (``camera.drop_probability``); None with the camera's effects off."""
+        return None if self.effects is None else self.effects.dropped
 
     def measure(self, scene: Any) -> FlowMeasurement:
         """Render every ``frame_divisor`` steps, then the estimator's update; never raises on a bad frame."""
+        if self.effects is not None:
+            return self._measure_imperfect(scene)
         k = self._step
         self._step += 1
         try:
@@ -155,6 +183,57 @@ class VisionSensor:
             self.invalid_frames += 1
             self.last_reason = m.reason
         return m
+
+    def _measure_imperfect(self, scene: Any) -> FlowMeasurement:
+        """``measure`` with the camera's effects: render, degrade, drop, delay, then the estimator."""
+        assert self.effects is not None
+        k = self._step
+        self._step += 1
+        try:
+            gyro, accel = scene.body_rates, scene.accelerometer
+        except Exception:  # (a broken IMU read must not stop the loop)
+            gyro = accel = None
+        dt = self.control_dt_s if k > 0 else 0.0
+        failed = ""
+        if k % self.config.frame_divisor == 0:
+            self.frame_count += 1
+            try:
+                rendered = self.camera.render_gray(scene.data)
+            except Exception as exc:  # (any render failure is an invalid frame, not the run's end)
+                failed = f"render failed: {type(exc).__name__}: {exc}"
+            else:
+                motion = self._image_motion(scene) if self.camera_config.blur_exposure_s > 0 else None
+                out = self.effects.apply(rendered, k * self.control_dt_s, motion)
+                if out is not None:
+                    self._pipeline.append((k + self.latency_steps, out))
+        frame = None
+        if self._pipeline and self._pipeline[0][0] <= k:
+            frame = self._pipeline.popleft()[1]
+        if frame is None:
+            h = self.estimator.update(None, dt, gyro, accel)
+            if failed:
+                return self._count_invalid(h, failed)
+            self._last = h
+            return h
+        self.last_frame = frame
+        m = self.estimator.update(frame, dt, gyro, accel)
+        self._last = m
+        if not m.valid:
+            self.invalid_frames += 1
+            self.last_reason = m.reason
+        return m
+
+    def _image_motion(self, scene: Any):
+        """The image's motion during the exposure, for the blur: the world's truth, as the camera's physics.
+
+        The blur is part of the simulated camera, not of what the estimator knows: it is
+        read from the scene only when ``camera.blur_exposure_s`` > 0.
+        """
+        from mjland.vision.camera_effects import image_velocity_at_centre
+
+        rate = self.camera.gyro_in_camera(scene.body_rates)
+        k = self.camera.intrinsics
+        return image_velocity_at_centre(scene.true_ventral_flow, scene.true_flow, rate, k)
 
     def _count_invalid(self, h: FlowMeasurement, reason: str) -> FlowMeasurement:
         self.invalid_frames += 1
@@ -200,5 +279,7 @@ def make_sensor(config: Config, scene: Any, seed: int, *, estimator: FlowEstimat
     if s.kind == "synthetic":
         return SyntheticSensor(s.snr_db, abs(config.run.x_ref), np.random.default_rng(seed))
     if s.kind == "vision":
-        return VisionSensor(scene, s, config.scene.control_dt_s, estimator=estimator)
+        return VisionSensor(
+            scene, s, config.scene.control_dt_s, estimator=estimator, camera=config.camera, seed=seed
+        )
     raise ValueError(f"sensor.kind: got {s.kind!r}; allowed: 'vision', 'synthetic'")
