@@ -167,19 +167,26 @@ class RecordedDescent:
     render_s: np.ndarray
     intrinsics: Intrinsics
     camera_from_body: np.ndarray
+    deck_normal_down: np.ndarray | None = None  # the tilted deck's true normal (scoring only)
 
 
 def record_descent(
-    variant: str = "standard", *, width: int = 160, height: int = 120, platform=None
+    variant: str = "standard", *, width: int = 160, height: int = 120, platform=None,
+    deck_tilt_deg: tuple[float, float] | None = None,
 ) -> RecordedDescent:
-    """Render ``variant`` over the deck ``platform`` (a PlatformConfig: heave seed, texture) once."""
+    """Render ``variant`` over the deck ``platform`` (a PlatformConfig: heave seed, texture) once.
+
+    ``deck_tilt_deg = (roll, pitch)`` holds the deck at that tilt (``mjland.sim.deck_tilt``'s
+    hinges); the true x is then the log rate of the distance along the deck's normal.
+    """
     from mjland.config import PlatformConfig
     from mjland.vision.camera import Camera
     from mjland.vision.posed_scene import PosedScene
     from mjland.vision.sensors import DECK_GEOM
 
     platform = platform or PlatformConfig()
-    rig = PosedScene(platform=platform)
+    tilt = None if deck_tilt_deg is None else tuple(math.radians(a) for a in deck_tilt_deg)
+    rig = PosedScene(platform=platform, deck_tilt_rad=tilt)
     rows, frames, render_s, gyro, accel = [], [], [], [], []
     with Camera(rig.model, width, height, occluder=DECK_GEOM) as cam:  # as the sensor renders
         for t, pose in descent(variant, platform_seed=platform.seed):
@@ -189,12 +196,14 @@ def record_descent(
             render_s.append(time.perf_counter() - t0)
             gyro.append(rig.body_rates)
             accel.append(rig.accelerometer)
-            rows.append((t, rig.true_flow, *rig.true_ventral_flow))
+            x_true = rig.true_flow if tilt is None else rig.tilted_truth()[1]
+            rows.append((t, x_true, *rig.true_ventral_flow))
         intr, cfb = cam.intrinsics, cam.camera_from_body.copy()
     a = np.array(rows)
     return RecordedDescent(
         variant, platform.texture, a[:, 0], frames, np.array(gyro), np.array(accel),
         a[:, 1], a[:, 2], a[:, 3], np.array(render_s), intr, cfb,
+        None if tilt is None else -rig.deck_normal_up(),
     )
 
 
@@ -214,8 +223,11 @@ def run_estimator(rec: RecordedDescent, estimator: str = "inertial", method: str
         flow_s.append(time.perf_counter() - t0)
         out.append((m.divergence, m.ventral_x, m.ventral_y, m.valid))
     a = np.array(out, dtype=float)
-    return {"x_est": a[:, 0], "vx_est": a[:, 1], "vy_est": a[:, 2], "valid": a[:, 3].astype(bool),
-            "flow_s": np.array(flow_s)}
+    res = {"x_est": a[:, 0], "vx_est": a[:, 1], "vy_est": a[:, 2], "valid": a[:, 3].astype(bool),
+           "flow_s": np.array(flow_s)}
+    if est.deck_normal is not None:
+        res["deck_normal"] = est.deck_normal.normal_world
+    return res
 
 
 def flow_lag_ms(t_s, x_true, x_est, lo_ms: float = -100.0, hi_ms: float = 200.0) -> float | None:
@@ -262,8 +274,13 @@ def summarize(rec: RecordedDescent, run: dict) -> dict:
     }
 
 
-def bench_vision(width: int = 160, height: int = 120, textures: bool = True) -> dict:
-    """Per estimator: SNR, lag and ms/frame on both descents and (standard) every texture family."""
+def bench_vision(width: int = 160, height: int = 120, textures: bool = True,
+                 disturbances: bool = True) -> dict:
+    """Per estimator: SNR, lag and ms/frame on both descents and (standard) every texture family.
+
+    ``disturbances``: also the inertial estimator under each camera effect and IMU noise
+    (``disturbance_table``, at 160x120 only).
+    """
     from mjland.config import PlatformConfig
     from mjland.sim.deck_texture import TEXTURE_FAMILIES
     from mjland.vision.estimators import ESTIMATORS
@@ -293,7 +310,100 @@ def bench_vision(width: int = 160, height: int = 120, textures: bool = True) -> 
         targets={"flow_snr_db": ">= 40", "flow_lag_ms": "<= 20", "flow_ms": "<= 2",
                  "texture_snr_db": ">= 35 on every family"},
     )
+    if disturbances and (width, height) == (160, 120):
+        out["disturbances"] = disturbance_table(recs=recs)
     return out
+
+
+#: The disturbance table's rows: camera effects (``CameraEffectsParams`` keys, the [camera]
+#: section's meaning), IMU noise (multiples of the MPU-6000, mjland.sim.imu), random or not.
+DISTURBANCES: dict[str, dict] = {
+    "none": {},
+    "pixel noise (read 2 DN, shot 0.05 DN/e)": {"camera": {"read_noise_dn": 2.0, "shot_noise_dn": 0.05}},
+    "pixel noise x4 (read 8 DN, shot 0.2)": {"camera": {"read_noise_dn": 8.0, "shot_noise_dn": 0.2}},
+    "lighting drift (gain 0.05, offset 2 DN per sqrt s)": {
+        "camera": {"gain_drift_per_sqrt_s": 0.05, "offset_drift_dn_per_sqrt_s": 2.0}},
+    "exposure step at 1.5 s (gain 0.6, +10 DN)": {
+        "camera": {"light_step_time_s": 1.5, "light_step_gain": 0.6, "light_step_offset_dn": 10.0}},
+    "motion blur (10 ms exposure)": {"camera": {"blur_exposure_s": 0.01}},
+    "latency 30 ms": {"camera": {"latency_frames": 3}},
+    "dropped frames 2 %": {"camera": {"drop_probability": 0.02}},
+    "dropped frames 10 %": {"camera": {"drop_probability": 0.1}},
+    "IMU noise (MPU-6000)": {"imu_scale": 1.0},
+    "IMU noise x10": {"imu_scale": 10.0},
+    "all: noise, 30 ms, 2 % drops, MPU-6000": {
+        "camera": {"read_noise_dn": 2.0, "shot_noise_dn": 0.05, "latency_frames": 3,
+                   "drop_probability": 0.02},
+        "imu_scale": 1.0},
+}
+
+
+def run_disturbed(rec: RecordedDescent, camera: dict | None = None, imu_scale: float = 0.0,
+                  seed: int = 0, **kwargs) -> dict:
+    """``run_estimator`` with the frames through ``CameraEffects`` and the IMU through ``ImuNoise``.
+
+    A dropped or delayed frame reaches the estimator as a missing one (``update(None, ...)``);
+    the blur's image motion is the recorded truth (the camera's physics, not the estimator's).
+    """
+    from mjland.sim.imu import MPU6000, ImuNoise
+    from mjland.vision.camera_effects import CameraEffects, CameraEffectsParams, image_velocity_at_centre
+    from mjland.vision.estimators import VisionEstimator
+
+    est = VisionEstimator(rec.intrinsics, rec.camera_from_body, **kwargs)
+    fx = CameraEffects(CameraEffectsParams(**(camera or {})), seed)
+    imu = ImuNoise(MPU6000.scaled(imu_scale), 0.01, np.random.default_rng(seed)) if imu_scale else None
+    dt = float(rec.t_s[1] - rec.t_s[0])
+    out = []
+    for k, frame in enumerate(rec.frames):
+        g, a = rec.gyro[k], rec.accel[k]
+        if imu is not None:
+            g, a = imu.corrupt(g, a)
+        motion = None
+        if fx.params.blur_exposure_s > 0:
+            vel = (rec.vx_true[k], rec.vy_true[k])
+            motion = image_velocity_at_centre(vel, rec.x_true[k], rec.camera_from_body @ rec.gyro[k],
+                                              rec.intrinsics)
+        f = fx.apply(frame, float(rec.t_s[k] - rec.t_s[0]), motion)
+        m = est.update(f, dt if k else 0.0, g, a)
+        out.append((m.divergence, m.ventral_x, m.ventral_y, m.valid))
+    arr = np.array(out, dtype=float)
+    return {"x_est": arr[:, 0], "vx_est": arr[:, 1], "vy_est": arr[:, 2], "valid": arr[:, 3].astype(bool),
+            "flow_s": np.zeros(len(arr)), "dropped": fx.dropped}
+
+
+def disturbance_table(repeats: int = 3, recs: dict | None = None) -> list[dict]:
+    """Per disturbance: the inertial estimator's SNR and lag on both descents, medians over seeds.
+
+    Deterministic rows run once; random ones ``repeats`` times (seeds 0..repeats-1). Two more
+    rows: a deck held at roll 4 deg, pitch 3 deg, with the normal from gravity and from the
+    homography (``sensor.deck_normal``).
+    """
+    recs = recs or {v: record_descent(v) for v in VARIANTS}
+    rows = []
+
+    def score(name, runs_by_variant):
+        row: dict = {"disturbance": name}
+        for v, runs in runs_by_variant.items():
+            sums = [summarize(recs_used[v], r) for r in runs]
+            row[f"{v}_snr_db"] = round(statistics.median(s["flow_snr_db"] for s in sums), 1)
+            lags = [s["flow_lag_ms"] for s in sums if s["flow_lag_ms"] is not None]
+            row[f"{v}_lag_ms"] = round(statistics.median(lags), 1) if lags else None
+        rows.append(row)
+
+    recs_used = recs
+    for name, d in DISTURBANCES.items():
+        cam = d.get("camera", {})
+        random = bool(d.get("imu_scale")) or any(
+            k in cam for k in ("read_noise_dn", "shot_noise_dn", "gain_drift_per_sqrt_s",
+                               "offset_drift_dn_per_sqrt_s", "drop_probability"))
+        seeds = range(repeats if random else 1)
+        score(name, {v: [run_disturbed(r, cam, d.get("imu_scale", 0.0), seed=s) for s in seeds]
+                     for v, r in recs.items()})
+    recs_used = {v: record_descent(v, deck_tilt_deg=(4.0, 3.0)) for v in VARIANTS}
+    for source in ("gravity", "homography"):
+        score(f"deck tilted 4 / 3 deg, normal from {source}",
+              {v: [run_estimator(r, deck_normal=source)] for v, r in recs_used.items()})
+    return rows
 
 
 def compare_methods(figure_path=None) -> list[dict]:

@@ -13,12 +13,16 @@ TEXTURES = (*TEXTURE_FAMILIES, "file")
 FLOW_METHODS = ("lk_keyframe", "lk_pair", "dis_keyframe", "ecc_keyframe")
 #: How the vision estimator makes x from the log-height track (``mjland.vision.estimators``).
 FLOW_ESTIMATORS = ("inertial", "image")
+#: Where the vision estimator's deck normal comes from: world down by the attitude estimate (a
+#: level deck), or the plane-induced homography of the images (``mjland.vision.deck_normal``).
+DECK_NORMALS = ("gravity", "homography")
 #: Which columns of the Koopman model the adaptation law corrects (``mjland.koopman.adaptation``).
 STRUCTURES = ("input_affine", "full", "paper_law", "constant_trend", "constant_scaled")
 #: The MPC's input cost (``mjland.control.cost_shaping``): the paper's ``R u^2``, or scaled and steady.
 INPUT_COSTS = ("paper", "steady_gain_scaled")
 
 __all__ = [
+    "DECK_NORMALS",
     "FLOW_ESTIMATORS",
     "FLOW_METHODS",
     "INPUT_COSTS",

@@ -27,6 +27,7 @@ from mjland.config.checks import (
     check_positive,
 )
 from mjland.config.choices import (
+    DECK_NORMALS,
     FLOW_ESTIMATORS,
     FLOW_METHODS,
     INPUT_COSTS,
@@ -156,9 +157,13 @@ class SensorConfig:
     keyframe_max_frames: int = 40
     slope_window: int = 40
     slope_order: int = 2
+    # The deck normal: "gravity" (world down by the attitude: a deck that only heaves) or
+    # "homography" (fused from the images' plane-induced homographies: a rolling deck).
+    deck_normal: str = "gravity"
 
     def __post_init__(self):
         check_choice("sensor", "kind", self.kind, SENSORS)
+        check_choice("sensor", "deck_normal", self.deck_normal, DECK_NORMALS)
         # -20 dB: noise ten times the signal; 120 dB: a millionth of it (noise-free for all uses).
         check_in_range("sensor", "snr_db", self.snr_db, -20.0, 120.0)
         check_int("sensor", "width", self.width, 16, IMAGE_MAX_W)

@@ -13,17 +13,26 @@ gyro derotation. They differ in how x = hdot/h is made from the log-height track
   (image only; a smoother: it reacts ~0.15 s late to a kink in x and overshoots).
 
 The ventral flows are the front end's slopes in both.
+
+The deck's normal (``deck_normal``): ``"gravity"`` (default) takes world down from the
+attitude estimate, right for a deck that only heaves; ``"homography"`` fuses each
+keyframe's plane normal from the images in world axes (``mjland.vision.deck_normal``),
+for a deck that rolls and pitches, and the inertial filter then takes the acceleration
+along that normal.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
+from mjland.config.choices import DECK_NORMALS
 from mjland.config.choices import FLOW_ESTIMATORS as ESTIMATORS
 from mjland.estimation.attitude import AttitudeEstimator, AttitudeParams
 from mjland.estimation.flow_filter import FlowFilter, FlowFilterParams
+from mjland.vision.deck_normal import DeckNormal, DeckNormalParams
 from mjland.vision.flow import FlowParams, KeyframeFlow
 from mjland.vision.intrinsics import Intrinsics
 from mjland.vision.measurement import FlowMeasurement
@@ -52,15 +61,23 @@ class VisionEstimator:
         filter_params: FlowFilterParams | None = None,
         attitude_params: AttitudeParams | None = None,
         measurement: str = "chain",
+        deck_normal: str = "gravity",
+        deck_normal_params: DeckNormalParams | None = None,
     ):
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator: got {estimator!r}; allowed: {', '.join(ESTIMATORS)}")
         if measurement not in MEASUREMENTS:
             raise ValueError(f"measurement: got {measurement!r}; allowed: {', '.join(MEASUREMENTS)}")
+        if deck_normal not in DECK_NORMALS:
+            raise ValueError(f"deck_normal: got {deck_normal!r}; allowed: {', '.join(DECK_NORMALS)}")
         self.kind = estimator
         self.measurement = measurement
         self.camera_from_body = np.asarray(camera_from_body, dtype=float)
-        self.front = KeyframeFlow(intrinsics, method, flow_params)
+        self.deck_normal = DeckNormal(deck_normal_params) if deck_normal == "homography" else None
+        fp = flow_params or FlowParams()
+        if self.deck_normal is not None:
+            fp = replace(fp, estimate_normal=True)
+        self.front = KeyframeFlow(intrinsics, method, fp)
         self.attitude = AttitudeEstimator(attitude_params)
         self.filter = FlowFilter(filter_params) if estimator == "inertial" else None
         self.reset()
@@ -71,6 +88,8 @@ class VisionEstimator:
         self.attitude.reset()
         if self.filter is not None:
             self.filter.reset()
+        if self.deck_normal is not None:
+            self.deck_normal.reset()
         self._fused = 0
         self._accel_z = 0.0
         self._chain_serial = -1
@@ -99,14 +118,27 @@ class VisionEstimator:
                 self.attitude.update(gyro_body, accel_body, dt_s)
                 self.front.integrate_gyro(self.camera_from_body @ np.asarray(gyro_body, float), dt_s)
             if accel_body is not None:
-                self._accel_z = self.attitude.vertical_acceleration(accel_body)
+                self._accel_z = self._acceleration_along_normal(accel_body)
+            if self.deck_normal is not None:
+                self.deck_normal.advance(dt_s)
             if self.filter is not None:
                 self.filter.predict(self._accel_z, dt_s)
         self._t_since_frame_s += dt_s
 
+    def _acceleration_along_normal(self, accel_body) -> float:
+        """The vehicle's acceleration away from the deck (m/s^2): world vertical for a level deck."""
+        if self.deck_normal is None:
+            return self.attitude.vertical_acceleration(accel_body)
+        up = -self.deck_normal.normal_world
+        world_f = self.attitude.rotation() @ np.asarray(accel_body, dtype=float)
+        return float(up @ world_f - self.attitude.params.gravity_mps2 * up[2])
+
     def normal_in_camera(self) -> np.ndarray:
-        """World down (the deck normal, camera to deck) in camera axes, from the attitude estimate."""
-        return -(self.camera_from_body @ np.array(self.attitude.up_in_body()))
+        """The deck normal (camera to deck) in camera axes: world down, or the images' estimate."""
+        if self.deck_normal is None:
+            return -(self.camera_from_body @ np.array(self.attitude.up_in_body()))
+        body = self.attitude.rotation().T @ self.deck_normal.normal_world
+        return self.camera_from_body @ body
 
     def frame(self, gray: np.ndarray) -> FlowMeasurement:
         """Estimate from a new frame (taken now); never raises on a bad frame."""
@@ -115,6 +147,11 @@ class VisionEstimator:
         self._have_frame = True
         self._t_since_frame_s = 0.0
         m = self.front.update(gray, dt, None, self.normal_in_camera())
+        if self.deck_normal is not None and self.front.normal_observations:
+            # Camera to world axes by the attitude estimate (never the scene's truth).
+            r = self.attitude.rotation() @ self.camera_from_body.T
+            for m_cam, info, lnr in self.front.normal_observations:
+                self.deck_normal.add(r @ m_cam, r @ info @ r.T, lnr, self.front.intrinsics.fx_px)
         if self.filter is not None:
             m = self._fuse(m)
         self._last = m

@@ -31,7 +31,7 @@ from mjland.config.choices import FLOW_METHODS as METHODS
 from mjland.vision.intrinsics import Intrinsics
 from mjland.vision.matchers import DISMatcher, ECCMatcher, LucasKanadeMatcher, MatchFailedError
 from mjland.vision.measurement import FlowMeasurement
-from mjland.vision.plane_motion import LEVEL_NORMAL, fit_plane_motion, rotation_from_vector
+from mjland.vision.plane_motion import LEVEL_NORMAL, fit_plane_motion, fit_plane_normal, rotation_from_vector
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,8 @@ class FlowParams:
     overexposed_level: float = 250.0
     overexposed_fraction: float = 0.5
     min_contrast: float = 4.0
+    # Fit the plane's normal too, one per keyframe (``normal_observations``; deck_normal.py).
+    estimate_normal: bool = False
 
     def __post_init__(self):
         if self.keyframe_max_frames < 1:
@@ -152,6 +154,7 @@ class _Track:
         self.Q0 = Q0
         self.age = 0
         self.last_w: np.ndarray | None = None
+        self.normal_fit: tuple[np.ndarray, np.ndarray, float] | None = None  # m, info, ln ratio
         self.offsets: list[tuple[float, float, float]] = []
 
 
@@ -197,6 +200,7 @@ class KeyframeFlow:
         self._chain = [0, 0]  # serial of the chain's first keyframe, frames since
         self.observations: list[KeyframeObservation] = []
         self.chain_observation: KeyframeObservation | None = None
+        self.normal_observations: list[tuple[np.ndarray, np.ndarray, float]] = []
 
     @property
     def keyframe_age(self) -> int:
@@ -253,6 +257,7 @@ class KeyframeFlow:
         """
         self.observations = []
         self.chain_observation = None
+        self.normal_observations = []
         try:
             return self._update(frame, dt_s, gyro_radps, normal_cam)
         except (cv2.error, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
@@ -371,6 +376,10 @@ class KeyframeFlow:
             or scale >= p.keyframe_max_scale
             or P.matcher.alive_fraction(n_alive) < p.keyframe_min_alive
         ):
+            if P.normal_fit is not None:
+                # The keyframe at its largest motion: its normal, in current camera axes.
+                m, info, lnr = P.normal_fit
+                self.normal_observations.append((P.rot @ m, P.rot @ info @ P.rot.T, lnr))
             try:
                 C = self._new_track(gray, normal, L, Q)
             except MatchFailedError:
@@ -425,4 +434,20 @@ class KeyframeFlow:
             return None, f"too few inliers after the plane fit ({int(full.sum())})"
         if not (fit.residual_px <= p.max_residual_px) or not fit.height_ratio > 0:
             return None, f"plane fit residual {fit.residual_px:.2f} px > {p.max_residual_px}"
+        if p.estimate_normal and not fit_rot:
+            tr.normal_fit = self._normal_fit(rays1[full], rays2[full], tr.normal, fit.w)
         return fit, ""
+
+    def _normal_fit(self, rays1, rays2, normal, w):
+        """Alternate the normal's and the motion's least squares twice (w was fitted on the old normal)."""
+        out = None
+        for _ in range(2):
+            res = fit_plane_normal(rays1, rays2, w)
+            if res is None:
+                return out
+            m, info = res
+            out = (m, info, math.log(max(1.0 + float(m @ w), 1e-9)))
+            pm = fit_plane_motion(rays1, rays2, m, focal_px=self.intrinsics.fx_px, fit_rotation=False,
+                                  huber_px=self.params.huber_px)
+            w = pm.w
+        return out

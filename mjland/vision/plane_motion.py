@@ -148,3 +148,34 @@ def fit_plane_motion(
     res = float(np.sqrt(np.mean(err_px[inliers] ** 2))) if inliers.any() else float("inf")
     ratio = float(1.0 + n @ w)
     return PlaneMotion(w=w, rotation=rot, height_ratio=ratio, inliers=inliers, residual_px=res)
+
+
+def fit_plane_normal(
+    rays1: np.ndarray, rays2: np.ndarray, w: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The plane's normal from derotated correspondences, given the motion ``w``: least squares.
+
+    With ``x2 ~ (I + w m^T) x1`` and ``a = m.x1`` (``m`` the normal over the plane distance
+    ratio, not unit), each point gives two equations linear in ``m``:
+    ``(u w_z - w_x) x1.m = X - u`` and ``(v w_z - w_y) x1.m = Y - v`` (``(X, Y)`` the
+    keyframe point, ``(u, v)`` the derotated current one, both on z = 1). Returns
+    ``(m, A^T A)``: the fitted vector (camera to plane; ``m / |m|`` is the unit normal, and
+    ``1 + m.w`` the height ratio) and its information matrix in normalised image units
+    (divide by the noise variance), or None when the fit is degenerate (no translation).
+    """
+    x1 = np.asarray(rays1, dtype=float)
+    x1 = x1 / x1[:, 2:3]
+    obs = _project(np.asarray(rays2, dtype=float))
+    u, v = obs[:, 0], obs[:, 1]
+    cu = u * w[2] - w[0]
+    cv = v * w[2] - w[1]
+    a = np.vstack([cu[:, None] * x1, cv[:, None] * x1])
+    b = np.concatenate([x1[:, 0] - u, x1[:, 1] - v])
+    info = a.T @ a
+    try:
+        m = np.linalg.solve(info, a.T @ b)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(m)) or m[2] <= 0.0:
+        return None
+    return m, info

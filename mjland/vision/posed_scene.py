@@ -7,6 +7,11 @@ with the given accelerations makes MuJoCo's accelerometer read what that motion
 would make it read. Offers the getters the sensors read (``model``, ``data``,
 ``body_rates``, ``accelerometer``) and the truth: ``mjland.sim.truth.KinematicTruth``, the
 very getters the Scene has (``height_m``, ``true_flow``, ``true_ventral_flow``, ...).
+
+``deck_tilt_rad = (roll, pitch)`` builds the scene with ``mjland.sim.deck_tilt``'s hinges
+(an MjSpec edit) and holds the deck at that fixed tilt; ``tilted_truth()`` then gives the
+distance along the deck's normal and ``x`` as its log rate (``true_flow`` assumes a level
+deck). For tests and the benchmark only: estimators never read it.
 """
 
 from __future__ import annotations
@@ -29,13 +34,17 @@ def _need(model, kind, name: str) -> int:
 class PosedScene(KinematicTruth):
     """Quadrotor camera at height ``h`` above the (heaving) deck, pose and velocities set directly."""
 
-    def __init__(self, model_path=SCENE_XML, platform=None):
+    def __init__(self, model_path=SCENE_XML, platform=None, deck_tilt_rad=None):
         """``platform``: a PlatformConfig whose deck texture to use (default: the model's)."""
         from mjland.sim.deck_texture import deck_texture_for
         from mjland.sim.model_file import load_model
 
         image = deck_texture_for(platform) if platform is not None else None
-        self.model = load_model(model_path, textures=True, deck_texture=image)
+        self.deck_tilt_rad = None if deck_tilt_rad is None else tuple(float(a) for a in deck_tilt_rad)
+        if self.deck_tilt_rad is None:
+            self.model = load_model(model_path, textures=True, deck_texture=image)
+        else:
+            self.model = self._tilted_model(model_path, image)
         self.data = mujoco.MjData(self.model)
         m = self.model
 
@@ -43,8 +52,42 @@ class PosedScene(KinematicTruth):
             return _need(m, kind, name)
 
         self.bind_truth(need)
+        self._tilt_qpos: tuple[int, int] | None = None
+        if self.deck_tilt_rad is not None:
+            joint = mujoco.mjtObj.mjOBJ_JOINT
+            pitch, roll = (int(m.jnt_qposadr[need(joint, j)]) for j in ("deck_pitch", "deck_roll"))
+            self._tilt_qpos = (roll, pitch)
+            self.data.qpos[roll], self.data.qpos[pitch] = self.deck_tilt_rad
         mujoco.mj_kinematics(m, self.data)
         self.rest_surface_z_m = float(self.data.site_xpos[self._deck_site, 2])
+
+    @staticmethod
+    def _tilted_model(model_path, image):
+        """The scene with the deck's roll and pitch hinges (``mjland.sim.deck_tilt``)."""
+        from pathlib import Path
+
+        from mjland.sim.deck_tilt import add_deck_tilt
+        from mjland.sim.model_file import _set_deck_texture
+
+        spec = mujoco.MjSpec.from_file(str(model_path))
+        add_deck_tilt(spec)
+        if image is not None:
+            _set_deck_texture(spec, Path(model_path), image)
+        return spec.compile()
+
+    def deck_normal_up(self) -> np.ndarray:
+        """The deck surface's unit normal (world axes, pointing up): the deck body's z axis."""
+        return self.data.xmat[self._deck].reshape(3, 3)[:, 2].copy()
+
+    def tilted_truth(self) -> tuple[float, float]:
+        """(distance from the camera to the deck plane along its normal (m), its rate over it (1/s))."""
+        n = self.deck_normal_up()
+        rel = self.data.cam_xpos[self._cam] - self.data.site_xpos[self._deck_site]
+        f = self._free_dof
+        v = self.data.qvel[f : f + 3].copy()
+        v[2] -= self.data.qvel[self._heave_dof]  # the deck only heaves (its tilt is held)
+        d = float(n @ rel)
+        return d, float(n @ v) / d
 
     def pose(
         self,
@@ -67,6 +110,8 @@ class PosedScene(KinematicTruth):
         ``hddot_mps2`` is the acceleration relative to the deck, ``deck_az_mps2`` the deck's.
         """
         d = self.data
+        if self._tilt_qpos is not None:
+            d.qpos[self._tilt_qpos[0]], d.qpos[self._tilt_qpos[1]] = self.deck_tilt_rad
         d.qpos[self._heave_qpos] = deck_z_m
         d.qvel[self._heave_dof] = deck_vz_mps
         surface = self.rest_surface_z_m + deck_z_m

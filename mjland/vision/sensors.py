@@ -126,6 +126,7 @@ class VisionSensor:
             method=config.method,
             flow_params=p,
             attitude_params=AttitudeParams(gravity_mps2=gravity),
+            deck_normal=config.deck_normal,
         )
         # The camera's imperfections (None: off, the frames go to the estimator as rendered).
         self.camera_config = camera or CameraConfig()
