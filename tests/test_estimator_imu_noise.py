@@ -106,3 +106,20 @@ def test_the_estimator_degrades_gracefully_with_imu_noise(descent):
     assert results[1.0][0] > 47.0 and abs(results[1.0][1] - clean_lag) < 5.0
     assert results[10.0][0] > 30.0 and abs(results[10.0][1] - clean_lag) < 20.0
     assert results[10.0][0] < results[1.0][0] < clean_db
+
+
+def test_frame_latency_compensation_takes_the_delay_out_of_the_estimate(descent):
+    frames, gyro, accel, x = descent
+    late = [None] * 3 + frames[:-3]  # a 30 ms camera: the frame of step k - 3 arrives at k
+
+    def run(latency_steps):
+        est = VisionEstimator(K, DOWN, estimator="inertial", latency_steps=latency_steps)
+        return np.array([est.update(f, DT if k else 0.0, gyro[k], accel[k]).divergence
+                         for k, f in enumerate(late)])
+
+    plain_db, plain_lag = _score(x, run(0))
+    comp_db, comp_lag = _score(x, run(3))
+    print("late", plain_db, plain_lag, "compensated", comp_db, comp_lag)
+    # Measured: 37.9 dB, lag 34.1 ms late; compensated 57.7 dB, 0.6 ms (on time: 59.3 dB, 0.5 ms).
+    assert plain_lag > 20.0  # the delay shows as lag ...
+    assert abs(comp_lag) < 5.0 and comp_db > plain_db + 3.0  # ... and the compensation removes it

@@ -160,10 +160,14 @@ class SensorConfig:
     # The deck normal: "gravity" (world down by the attitude: a deck that only heaves) or
     # "homography" (fused from the images' plane-induced homographies: a rolling deck).
     deck_normal: str = "gravity"
+    # The frame latency the estimator knows of (a camera's timestamps give it; [camera]
+    # latency_s is the world's): it runs that far behind on the IMU and predicts the rest.
+    latency_compensation_s: float = 0.0
 
     def __post_init__(self):
         check_choice("sensor", "kind", self.kind, SENSORS)
         check_choice("sensor", "deck_normal", self.deck_normal, DECK_NORMALS)
+        check_nonneg("sensor", "latency_compensation_s", self.latency_compensation_s, 0.5)
         # -20 dB: noise ten times the signal; 120 dB: a millionth of it (noise-free for all uses).
         check_in_range("sensor", "snr_db", self.snr_db, -20.0, 120.0)
         check_int("sensor", "width", self.width, 16, IMAGE_MAX_W)

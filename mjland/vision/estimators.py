@@ -23,6 +23,8 @@ along that normal.
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -63,6 +65,7 @@ class VisionEstimator:
         measurement: str = "chain",
         deck_normal: str = "gravity",
         deck_normal_params: DeckNormalParams | None = None,
+        latency_steps: int = 0,
     ):
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator: got {estimator!r}; allowed: {', '.join(ESTIMATORS)}")
@@ -70,6 +73,11 @@ class VisionEstimator:
             raise ValueError(f"measurement: got {measurement!r}; allowed: {', '.join(MEASUREMENTS)}")
         if deck_normal not in DECK_NORMALS:
             raise ValueError(f"deck_normal: got {deck_normal!r}; allowed: {', '.join(DECK_NORMALS)}")
+        if isinstance(latency_steps, bool) or not isinstance(latency_steps, int) or latency_steps < 0:
+            raise ValueError(f"latency_steps: must be an integer >= 0, got {latency_steps!r}")
+        # Frames arrive this many control steps after they were taken (a camera's timestamps
+        # say so): the estimator runs that far behind on the IMU and predicts the rest.
+        self.latency_steps = latency_steps
         self.kind = estimator
         self.measurement = measurement
         self.camera_from_body = np.asarray(camera_from_body, dtype=float)
@@ -97,13 +105,51 @@ class VisionEstimator:
         self._t_since_frame_s = 0.0
         self._have_frame = False
         self._last = FlowMeasurement(0.0, valid=False, reason="no frame yet")
+        self._imu_queue: deque = deque()
 
     def update(self, frame: np.ndarray | None, dt_s: float, gyro, accel) -> FlowMeasurement:
-        """One control step: the IMU samples, then the frame if one was taken now."""
-        self.imu(gyro, accel, dt_s)
-        if frame is None:
-            return self.current()
-        return self.frame(frame)
+        """One control step: the IMU samples, then the frame if one was taken now.
+
+        With ``latency_steps`` = n the frame given now was taken n steps ago: the IMU
+        samples wait n steps, so that the frame meets the attitude and filter of its own
+        instant, and the inertial estimate is predicted over the waiting samples.
+        """
+        if self.latency_steps == 0:
+            self.imu(gyro, accel, dt_s)
+            if frame is None:
+                return self.current()
+            return self.frame(frame)
+        q = self._imu_queue
+        q.append((gyro, accel, dt_s))
+        if len(q) > self.latency_steps:
+            self.imu(*q.popleft())
+        m = self.current() if frame is None else self.frame(frame)
+        return self._predicted(m)
+
+    def _predicted(self, m: FlowMeasurement) -> FlowMeasurement:
+        """``m`` carried over the waiting IMU samples by eq. (1)'s mean (the inertial filter only)."""
+        f = self.filter
+        if f is None:
+            return m
+        x, s_, ap = (float(v) for v in f.state[:3])
+        xm = f.params.x_max
+        az = self._accel_z
+        for _, accel, dt in self._imu_queue:
+            if accel is not None:
+                az = self._acceleration_along_normal(accel)
+            a = az - ap
+
+            def rate(x_, s__, a=a):
+                return -x_ * x_ + math.exp(s__) * a, -x_
+
+            k1x, k1s = rate(x, s_)
+            k2x, k2s = rate(x + 0.5 * dt * k1x, s_ + 0.5 * dt * k1s)
+            x = min(max(x + dt * k2x, -xm), xm)
+            s_ = s_ + dt * k2s
+        return FlowMeasurement(
+            x, m.ventral_x, m.ventral_y, valid=m.valid, reason=m.reason,
+            inliers=m.inliers, residual=m.residual, points=m.points, vectors=m.vectors,
+        )
 
     def imu(self, gyro_body, accel_body, dt_s: float) -> None:
         """Advance attitude, derotation and the flow filter by ``dt_s`` with the newest IMU samples.

@@ -127,6 +127,7 @@ class VisionSensor:
             flow_params=p,
             attitude_params=AttitudeParams(gravity_mps2=gravity),
             deck_normal=config.deck_normal,
+            latency_steps=math.ceil(config.latency_compensation_s / self.control_dt_s - 1e-9),
         )
         # The camera's imperfections (None: off, the frames go to the estimator as rendered).
         self.camera_config = camera or CameraConfig()
