@@ -110,3 +110,23 @@ def test_motion_blur_smears_along_the_image_motion_and_keeps_the_light():
     dv = lambda img: np.abs(np.diff(img, axis=0)).mean()  # noqa: E731
     assert du(b) < 0.97 * du(a)
     assert du(b) / du(a) < dv(b) / dv(a)
+
+
+FAULTS = {"read_noise_dn": 2.0, "shot_noise_dn": 0.05, "latency_s": 0.03, "drop_probability": 0.02}
+
+
+@pytest.mark.slow
+@pytest.mark.render
+def test_a_vision_landing_with_camera_faults_lands_softly_when_the_latency_is_compensated():
+    # Evaluation seed 1000, Table I's start, the default configuration plus camera noise, 30 ms
+    # latency and 2 % dropped frames (README). Measured: without compensation a timeout after a
+    # 0.71 m rebound; with sensor.latency_compensation_s = 0.03 soft at 0.030 m/s, RMSE 0.0022.
+    from mjland.landing import land
+
+    base = {"sensor": {"kind": "vision"}, "run": {"seed": 1000}, "platform": {"seed": 1000}, "camera": FAULTS}
+    cfg = Config().with_overrides({**base, "sensor": {"kind": "vision", "latency_compensation_s": 0.03}})
+    m = land(cfg, record=False).metrics
+    assert m["outcome"] == "touchdown" and m["soft"] is True, m
+    assert m["touchdown_speed_mps"] == pytest.approx(0.030, abs=0.005)
+    assert m["rmse_flow_last4s"] <= 0.004, m["rmse_flow_last4s"]
+    assert 10 <= m["dropped_frames"] <= 45  # 2 % of ~1350 frames: 27 +- 3.5 sigma

@@ -59,6 +59,7 @@ def tilted_descent():
     return record_descent("disturbed", deck_tilt_deg=(4.0, 3.0))
 
 
+@pytest.mark.slow
 @pytest.mark.render
 def test_on_a_tilted_deck_the_normal_is_recovered_and_the_flow_is_better_with_it(tilted_descent):
     from mjland.bench.vision import run_estimator, summarize

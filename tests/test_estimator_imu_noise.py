@@ -82,6 +82,7 @@ def test_the_test_imports_no_mujoco():
     assert heavy_imports("mjland.vision.estimators", "mjland.sim.imu", "mjland.vision.synthetic_view") == []
 
 
+@pytest.mark.slow
 def test_the_estimator_degrades_gracefully_with_imu_noise(descent):
     frames, gyro, accel, x = descent
     clean_db, clean_lag = _score(x, _run(frames, gyro, accel))
