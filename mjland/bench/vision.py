@@ -327,6 +327,8 @@ DISTURBANCES: dict[str, dict] = {
         "camera": {"light_step_time_s": 1.5, "light_step_gain": 0.6, "light_step_offset_dn": 10.0}},
     "motion blur (10 ms exposure)": {"camera": {"blur_exposure_s": 0.01}},
     "latency 30 ms": {"camera": {"latency_frames": 3}},
+    "latency 30 ms, compensated (sensor.latency_compensation_s = 0.03)": {
+        "camera": {"latency_frames": 3}, "estimator": {"latency_steps": 3}},
     "dropped frames 2 %": {"camera": {"drop_probability": 0.02}},
     "dropped frames 10 %": {"camera": {"drop_probability": 0.1}},
     "IMU noise (MPU-6000)": {"imu_scale": 1.0},
@@ -335,6 +337,11 @@ DISTURBANCES: dict[str, dict] = {
         "camera": {"read_noise_dn": 2.0, "shot_noise_dn": 0.05, "latency_frames": 3,
                    "drop_probability": 0.02},
         "imu_scale": 1.0},
+    "all, latency compensated": {
+        "camera": {"read_noise_dn": 2.0, "shot_noise_dn": 0.05, "latency_frames": 3,
+                   "drop_probability": 0.02},
+        "imu_scale": 1.0, "estimator": {"latency_steps": 3}},
+    "level deck, normal from homography (sensor.deck_normal)": {"estimator": {"deck_normal": "homography"}},
 }
 
 
@@ -397,7 +404,8 @@ def disturbance_table(repeats: int = 3, recs: dict | None = None) -> list[dict]:
             k in cam for k in ("read_noise_dn", "shot_noise_dn", "gain_drift_per_sqrt_s",
                                "offset_drift_dn_per_sqrt_s", "drop_probability"))
         seeds = range(repeats if random else 1)
-        score(name, {v: [run_disturbed(r, cam, d.get("imu_scale", 0.0), seed=s) for s in seeds]
+        kw = d.get("estimator", {})
+        score(name, {v: [run_disturbed(r, cam, d.get("imu_scale", 0.0), seed=s, **kw) for s in seeds]
                      for v, r in recs.items()})
     recs_used = {v: record_descent(v, deck_tilt_deg=(4.0, 3.0)) for v in VARIANTS}
     for source in ("gravity", "homography"):
