@@ -106,8 +106,13 @@ def test_motion_blur_smears_along_the_image_motion_and_keeps_the_light():
     a, b = plain[5].astype(float), blurred[5].astype(float)
     assert abs(a.mean() - b.mean()) < 1.0
     # The camera moves along image u (0.2 m/s at ~2 m: ~13 px/s, 0.6 px in 50 ms): u-gradients drop most.
-    du = lambda img: np.abs(np.diff(img, axis=1)).mean()  # noqa: E731
-    dv = lambda img: np.abs(np.diff(img, axis=0)).mean()  # noqa: E731
+
+    def du(img):
+        return np.abs(np.diff(img, axis=1)).mean()
+
+    def dv(img):
+        return np.abs(np.diff(img, axis=0)).mean()
+
     assert du(b) < 0.97 * du(a)
     assert du(b) / du(a) < dv(b) / dv(a)
 
