@@ -42,7 +42,7 @@ def test_the_fusion_starts_level_weighs_by_information_and_rejects_outliers():
     for _ in range(5):
         assert dn.add(true, info, 0.1, 100.0)
     assert math.degrees(dn.tilt_rad()) == pytest.approx(3.0, abs=0.05)
-    dn.advance(300.0)  # thirty memory time constants: back at the prior
+    dn.advance(30.0)  # sixty memory time constants: back at the prior
     assert math.degrees(dn.tilt_rad()) < 0.01
 
 
@@ -70,9 +70,21 @@ def test_on_a_tilted_deck_the_normal_is_recovered_and_the_flow_is_better_with_it
     tilted = summarize(rec, run)
     # Truth (used by the test only): the deck body's normal, roll 4 deg and pitch 3 deg (5.0 deg).
     err = math.degrees(math.acos(min(1.0, float(run["deck_normal"] @ rec.deck_normal_down))))
-    # Measured: 0.01 deg at the end of the descent (36 keyframes fused); tolerance 0.5 deg.
+    # Measured: 0.05 deg at the end of the descent; tolerance 0.5 deg.
     assert err < 0.5
     # Measured: 25.2 dB without the correction (the lateral motion over the slope reads as
-    # height change), 44.9 dB with it.
+    # height change), 46.5 dB with it.
     assert tilted["flow_snr_db"] > level["flow_snr_db"] + 10.0
     assert tilted["flow_snr_db"] > 40.0
+
+
+@pytest.mark.slow
+@pytest.mark.render
+def test_on_a_rolling_deck_the_images_normal_beats_gravity():
+    from mjland.bench.vision import record_descent, rolling_deck, run_estimator, summarize
+
+    rec = record_descent("disturbed", deck_motion=rolling_deck)
+    level = summarize(rec, run_estimator(rec, deck_normal="gravity"))["flow_snr_db"]
+    tilted = summarize(rec, run_estimator(rec, deck_normal="homography"))["flow_snr_db"]
+    # Measured: 28.5 dB from gravity, 34.7 dB from the images (40.2 with the true normal fed in).
+    assert tilted > level + 3.0

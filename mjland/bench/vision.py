@@ -172,12 +172,13 @@ class RecordedDescent:
 
 def record_descent(
     variant: str = "standard", *, width: int = 160, height: int = 120, platform=None,
-    deck_tilt_deg: tuple[float, float] | None = None,
+    deck_tilt_deg: tuple[float, float] | None = None, deck_motion=None,
 ) -> RecordedDescent:
     """Render ``variant`` over the deck ``platform`` (a PlatformConfig: heave seed, texture) once.
 
     ``deck_tilt_deg = (roll, pitch)`` holds the deck at that tilt (``mjland.sim.deck_tilt``'s
     hinges); the true x is then the log rate of the distance along the deck's normal.
+    ``deck_motion(t) -> (roll, roll rate, pitch, pitch rate)`` (rad) moves that deck instead.
     """
     from mjland.config import PlatformConfig
     from mjland.vision.camera import Camera
@@ -185,11 +186,15 @@ def record_descent(
     from mjland.vision.sensors import DECK_GEOM
 
     platform = platform or PlatformConfig()
+    if deck_motion is not None and deck_tilt_deg is None:
+        deck_tilt_deg = (0.0, 0.0)
     tilt = None if deck_tilt_deg is None else tuple(math.radians(a) for a in deck_tilt_deg)
     rig = PosedScene(platform=platform, deck_tilt_rad=tilt)
     rows, frames, render_s, gyro, accel = [], [], [], [], []
     with Camera(rig.model, width, height, occluder=DECK_GEOM) as cam:  # as the sensor renders
         for t, pose in descent(variant, platform_seed=platform.seed):
+            if deck_motion is not None:
+                pose = {**pose, "deck_tilt": deck_motion(t)}
             rig.pose(**pose)
             t0 = time.perf_counter()
             frames.append(cam.render_gray(rig.data))
@@ -345,6 +350,18 @@ DISTURBANCES: dict[str, dict] = {
 }
 
 
+def rolling_deck(t: float) -> tuple[float, float, float, float]:
+    """A deck rolling 1.9 deg and pitching 1.3 deg in amplitude, periods 10 s and 8.8 s.
+
+    About sea state 4's RMS roll and pitch (docs/at_sea.md: 1.35 and 0.92 deg) times sqrt(2),
+    at the frigate's roll period and the wave period: (roll, rate, pitch, rate) in rad, rad/s.
+    """
+    ar, ap = math.radians(1.9), math.radians(1.3)
+    wr, wp = 2 * math.pi / 10.0, 2 * math.pi / 8.8
+    return (ar * math.sin(wr * t), ar * wr * math.cos(wr * t),
+            ap * math.sin(wp * t + 1.0), ap * wp * math.cos(wp * t + 1.0))
+
+
 def run_disturbed(rec: RecordedDescent, camera: dict | None = None, imu_scale: float = 0.0,
                   seed: int = 0, **kwargs) -> dict:
     """``run_estimator`` with the frames through ``CameraEffects`` and the IMU through ``ImuNoise``.
@@ -407,10 +424,12 @@ def disturbance_table(repeats: int = 3, recs: dict | None = None) -> list[dict]:
         kw = d.get("estimator", {})
         score(name, {v: [run_disturbed(r, cam, d.get("imu_scale", 0.0), seed=s, **kw) for s in seeds]
                      for v, r in recs.items()})
-    recs_used = {v: record_descent(v, deck_tilt_deg=(4.0, 3.0)) for v in VARIANTS}
-    for source in ("gravity", "homography"):
-        score(f"deck tilted 4 / 3 deg, normal from {source}",
-              {v: [run_estimator(r, deck_normal=source)] for v, r in recs_used.items()})
+    for label, kw in (("deck tilted 4 / 3 deg", {"deck_tilt_deg": (4.0, 3.0)}),
+                      ("deck rolling 1.9 / 1.3 deg, 10 / 8.8 s", {"deck_motion": rolling_deck})):
+        recs_used = {v: record_descent(v, **kw) for v in VARIANTS}
+        for source in ("gravity", "homography"):
+            score(f"{label}, normal from {source}",
+                  {v: [run_estimator(r, deck_normal=source)] for v, r in recs_used.items()})
     return rows
 
 

@@ -28,7 +28,9 @@ class DeckNormalParams:
     # several times the ~0.05 px of one track's fit).
     pixel_noise_px: float = 0.3
     prior_sigma_rad: float = 0.1  # the deck is within ~6 deg of level (1 sigma)
-    memory_s: float = 10.0  # fused information decays to the prior with this time constant
+    # Fused information decays to the prior with this time constant: 0.5 s (about two keyframes)
+    # follows a rolling deck and costs a fixed one nothing (docs/vision.md, "A tilted deck").
+    memory_s: float = 0.5
     max_innovation_rad: float = 0.35  # a keyframe normal this far from the estimate is an outlier
     min_log_ratio: float = 0.03  # the keyframe's |ln(h / h_key)|: less motion gives no tilt
 

@@ -434,8 +434,10 @@ class KeyframeFlow:
             return None, f"too few inliers after the plane fit ({int(full.sum())})"
         if not (fit.residual_px <= p.max_residual_px) or not fit.height_ratio > 0:
             return None, f"plane fit residual {fit.residual_px:.2f} px > {p.max_residual_px}"
-        if p.estimate_normal and not fit_rot:
-            tr.normal_fit = self._normal_fit(rays1[full], rays2[full], tr.normal, fit.w)
+        if p.estimate_normal:
+            # (A fitted residual rotation, e.g. the deck's own turn, is taken out first.)
+            r2 = rays2[full] @ fit.rotation if fit_rot else rays2[full]
+            tr.normal_fit = self._normal_fit(rays1[full], r2, tr.normal, fit.w)
         return fit, ""
 
     def _normal_fit(self, rays1, rays2, normal, w):

@@ -57,6 +57,7 @@ class PosedScene(KinematicTruth):
             joint = mujoco.mjtObj.mjOBJ_JOINT
             pitch, roll = (int(m.jnt_qposadr[need(joint, j)]) for j in ("deck_pitch", "deck_roll"))
             self._tilt_qpos = (roll, pitch)
+            self._tilt_dof = tuple(int(m.jnt_dofadr[need(joint, j)]) for j in ("deck_roll", "deck_pitch"))
             self.data.qpos[roll], self.data.qpos[pitch] = self.deck_tilt_rad
         mujoco.mj_kinematics(m, self.data)
         self.rest_surface_z_m = float(self.data.site_xpos[self._deck_site, 2])
@@ -86,8 +87,12 @@ class PosedScene(KinematicTruth):
         f = self._free_dof
         v = self.data.qvel[f : f + 3].copy()
         v[2] -= self.data.qvel[self._heave_dof]  # the deck only heaves (its tilt is held)
+        # The deck's rotation turns the normal: d' = (w x n).rel + n.(v_cam - v_pivot).
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._deck, vel, 0)
+        ndot = np.cross(vel[:3], n)
         d = float(n @ rel)
-        return d, float(n @ v) / d
+        return d, (float(ndot @ rel) + float(n @ v)) / d
 
     def pose(
         self,
@@ -104,14 +109,22 @@ class PosedScene(KinematicTruth):
         axy_mps2=(0.0, 0.0),
         alpha_body_radps2=(0.0, 0.0, 0.0),
         deck_az_mps2: float = 0.0,
+        deck_tilt=None,
     ) -> None:
         """Camera ``h_m`` above the deck surface; deck heave ``deck_z_m`` from rest; body tilt.
 
         ``hddot_mps2`` is the acceleration relative to the deck, ``deck_az_mps2`` the deck's.
+        ``deck_tilt = (roll, roll rate, pitch, pitch rate)`` (rad, rad/s) moves a tilted deck
+        (built with ``deck_tilt_rad``) instead of holding it.
         """
         d = self.data
         if self._tilt_qpos is not None:
-            d.qpos[self._tilt_qpos[0]], d.qpos[self._tilt_qpos[1]] = self.deck_tilt_rad
+            r, rd, p, pd = (self.deck_tilt_rad[0], 0.0, self.deck_tilt_rad[1], 0.0) if deck_tilt is None \
+                else deck_tilt
+            d.qpos[self._tilt_qpos[0]], d.qpos[self._tilt_qpos[1]] = r, p
+            d.qvel[self._tilt_dof[0]], d.qvel[self._tilt_dof[1]] = rd, pd
+        elif deck_tilt is not None:
+            raise ValueError("PosedScene.pose: deck_tilt needs a scene built with deck_tilt_rad")
         d.qpos[self._heave_qpos] = deck_z_m
         d.qvel[self._heave_dof] = deck_vz_mps
         surface = self.rest_surface_z_m + deck_z_m
