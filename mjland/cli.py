@@ -88,7 +88,11 @@ def _parse_set(items: list[str]) -> dict[str, dict]:
 
 
 def _scenario_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scheme", choices=SCHEMES, help="etac (default), ttac or etc")
+    from mjland.config.choices import BASELINE_SUMMARIES
+
+    baselines = "; ".join(f"{n}: {line}" for n, line in BASELINE_SUMMARIES.items())
+    text = f"etac (default), ttac or etc (paper Table I); baselines (docs/baselines.md): {baselines}"
+    p.add_argument("--scheme", choices=SCHEMES, help=text)
     p.add_argument("--sensor", choices=SENSORS, help="synthetic (default) or vision")
     p.add_argument("--h0", type=_finite_float("--h0"), metavar="M", help="start height (m)")
     p.add_argument("--v0", type=_finite_float("--v0"), metavar="MPS", help="start hdot (m/s, + up)")

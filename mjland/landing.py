@@ -16,6 +16,7 @@ from typing import Any
 from tqdm import tqdm
 
 from mjland.config import Config, dump_toml, resolve_path
+from mjland.config.choices import BASELINE_SCHEMES
 from mjland.episode import SENSOR_LOST, Episode
 from mjland.interfaces import Controller, FlowEstimator, Recorder
 from mjland.interrupts import StopRequest, stop_requests
@@ -83,7 +84,13 @@ def build_parts(
     if controller is not None:
         check_controller(controller, dry_run=False)
     sensor = make_sensor(config, scene, config.run.seed, estimator=estimator)
-    if controller is None:
+    if controller is None and config.run.scheme in BASELINE_SCHEMES:
+        from mjland.control.baselines import make_baseline
+        from mjland.sim.truth import OracleView
+
+        # Only an oracle gets the truth (make_baseline hands it to no other baseline).
+        controller = make_baseline(config, OracleView(scene))
+    elif controller is None:
         from mjland.control.schemes import make_controller
 
         controller = make_controller(config, model if model is not None else load_model(config))
@@ -123,7 +130,7 @@ def land(
     if folder is not None:
         folder.check()  # an unwritable path or an existing run: refused before any work
     # A bad model file fails before any folder is made.
-    model = load_model(config) if controller is None else None
+    model = load_model(config) if controller is None and config.run.scheme not in BASELINE_SCHEMES else None
     user = {"controller": controller, "estimator": estimator, "recorder": recorder}
     with stop_requests(enabled=folder is not None) as stop:
         return _fly(config, model, user, folder, record, progress, stop)
@@ -141,7 +148,7 @@ def _fly(
 
     # The parts' modules (OpenCV among them) are imported once per process, before the clock starts.
     for module in ("mjland.conformance", "mjland.control.failsafe", "mjland.control.schemes",
-                   "mjland.vision.sensors"):  # fmt: skip
+                   "mjland.control.baselines", "mjland.vision.sensors"):  # fmt: skip
         importlib.import_module(module)
 
     run = config.run

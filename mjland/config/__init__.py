@@ -18,6 +18,7 @@ from mjland.config.sections import (
     TEXTURES,
     V0_MAX_MPS,
     X_REF_MIN,
+    BaselinesConfig,
     Config,
     ExperimentalConfig,
     FailsafeConfig,
@@ -37,6 +38,7 @@ from mjland.config.sections import (
 )
 
 __all__ = [
+    "BaselinesConfig",
     "Config",
     "ConfigError",
     "ExperimentalConfig",

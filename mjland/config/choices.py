@@ -3,7 +3,16 @@
 Pure: no imports (the numerics modules import it without pulling anything in).
 """
 
-SCHEMES = ("etac", "ttac", "etc")
+#: The paper's schemes, then the baselines beside them (``mjland.control.baselines``).
+PAPER_SCHEMES = ("etac", "ttac", "etc")
+#: The baselines, each with its line for ``--help`` (docs/baselines.md).
+BASELINE_SUMMARIES = {
+    "pi": "fixed-gain constant-divergence PI (Paparazzi optical_flow_landing)",
+    "adaptive_pi": "adaptive-gain divergence landing (Ho, de Croon et al., T-RO 2018)",
+    "oracle_mpc": "ORACLE: ETAC's MPC on the true eq. (1) model from the sim",
+}
+BASELINE_SCHEMES = tuple(BASELINE_SUMMARIES)
+SCHEMES = (*PAPER_SCHEMES, *BASELINE_SCHEMES)
 SENSORS = ("vision", "synthetic")
 PROFILES = ("sum_of_sines", "sine", "still")
 #: The procedural deck textures (``mjland.sim.deck_texture``); ``TEXTURES`` adds a user's image file.
@@ -19,6 +28,9 @@ STRUCTURES = ("input_affine", "full", "paper_law", "constant_trend", "constant_s
 INPUT_COSTS = ("paper", "steady_gain_scaled")
 
 __all__ = [
+    "BASELINE_SCHEMES",
+    "BASELINE_SUMMARIES",
+    "PAPER_SCHEMES",
     "FLOW_ESTIMATORS",
     "FLOW_METHODS",
     "INPUT_COSTS",

@@ -364,6 +364,41 @@ class ExperimentalConfig:
 
 
 @dataclass(frozen=True)
+class BaselinesConfig:
+    """Gains of the baselines' PI laws (``mjland.control.baselines``; docs/baselines.md: tuned on seeds 0-9).
+
+    ``pi_*``: the fixed-gain constant-divergence PI (``run.scheme = "pi"``), tuned from Table I's
+    start height. ``adaptive_*``: Ho et al.'s adaptive-gain landing (``"adaptive_pi"``): the start
+    gain and its growth in the hover probe, the oscillation cue (a variance of x over the window,
+    low-passed, held ``transition_s``), the cut after it, the settle time and the gain floor;
+    ``adaptive_critical_gain_per_m`` turns the oscillation gain into a height estimate (reported).
+    """
+
+    pi_kp: float = 40.0
+    pi_ki: float = 50.0
+    adaptive_gain_start: float = 10.0
+    adaptive_ki_over_kp: float = 1.25
+    adaptive_growth_per_s: float = 1.0
+    adaptive_osc_variance: float = 5e-5
+    adaptive_window_s: float = 0.5
+    adaptive_lowpass_s: float = 0.2
+    adaptive_transition_s: float = 0.5
+    adaptive_reduction: float = 0.5
+    adaptive_settle_s: float = 2.0
+    adaptive_gain_min: float = 0.5
+    adaptive_critical_gain_per_m: float = 0.0
+
+    def __post_init__(self):
+        for n in ("pi_kp", "adaptive_gain_start", "adaptive_growth_per_s", "adaptive_osc_variance",
+                  "adaptive_window_s", "adaptive_lowpass_s", "adaptive_gain_min"):  # fmt: skip
+            check_positive("baselines", n, getattr(self, n), 1e4)
+        for n in ("pi_ki", "adaptive_ki_over_kp", "adaptive_transition_s", "adaptive_settle_s",
+                  "adaptive_critical_gain_per_m"):  # fmt: skip
+            check_nonneg("baselines", n, getattr(self, n), 1e4)
+        check_in_range("baselines", "adaptive_reduction", self.adaptive_reduction, 0.0, 1.0, lo_open=True)
+
+
+@dataclass(frozen=True)
 class Config:
     """The complete, resolved scenario of one landing."""
 
@@ -378,6 +413,7 @@ class Config:
     run: RunConfig = field(default_factory=RunConfig)
     failsafe: FailsafeConfig = field(default_factory=FailsafeConfig)
     experimental: ExperimentalConfig = field(default_factory=ExperimentalConfig)
+    baselines: BaselinesConfig = field(default_factory=BaselinesConfig)
 
     def __post_init__(self):
         dt = self.scene.control_dt_s

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mjland.config.choices import SCHEMES
+from mjland.config.choices import PAPER_SCHEMES, SCHEMES
 from mjland.control.mpc import KoopmanMPC
 from mjland.control.theory import theory_report
 from mjland.control.triggers import ControlTrigger
@@ -110,8 +110,8 @@ class Scheme:
         beta: float,
         resolve_on_adaptation: bool = False,
     ):
-        if name not in SCHEMES:
-            raise ValueError(f"run.scheme: got {name!r}; allowed: {', '.join(SCHEMES)}")
+        if name not in PAPER_SCHEMES:
+            raise ValueError(f"run.scheme: got {name!r}; allowed: {', '.join(PAPER_SCHEMES)}")
         if name != "etc" and adaptation is None:
             raise ValueError(f"{name}: needs an AdaptationLaw")
         if name == "etac" and adaptation_trigger is None:
@@ -347,8 +347,8 @@ def _b_bounds(kc, model: KoopmanModel) -> tuple[float, float] | None:
 def make_controller(config, model: KoopmanModel) -> Scheme:
     """The scheme ``config.run.scheme`` names, built from ``config.mpc``, ``.triggers``, ``.koopman``."""
     scheme = config.run.scheme
-    if scheme not in SCHEMES:
-        raise ValueError(f"run.scheme: got {scheme!r}; allowed: {', '.join(SCHEMES)}")
+    if scheme not in PAPER_SCHEMES:  # the baselines: mjland.control.baselines.make_baseline
+        raise ValueError(f"run.scheme: got {scheme!r}; allowed: {', '.join(PAPER_SCHEMES)}")
     obs = model.make_observables()
     trig = config.triggers
     mpc = KoopmanMPC.from_config(

@@ -300,3 +300,37 @@ class SceneTruth(KinematicTruth):
     def touchdown_time_s(self) -> float | None:
         """Simulated time of the first foot-deck contact (s)."""
         return self._touchdown_time_s
+
+
+class OracleView:
+    """The truth an oracle controller may read, and nothing else (``mjland.control.baselines.oracle_mpc``).
+
+    Built by the landing around its Scene for ``run.scheme = "oracle_mpc"`` alone; no
+    other controller is handed one.
+    """
+
+    __slots__ = ("_scene", "_g")
+
+    def __init__(self, scene: Any):
+        self._scene = scene
+        self._g = float(-scene.model.opt.gravity[2])
+
+    @property
+    def height_m(self) -> float:
+        """h (m): ``Scene.height_m``."""
+        return self._scene.height_m
+
+    @property
+    def ground_effect_factor(self) -> float:
+        """zeta: ``Scene.ground_effect_factor`` (the rotors' mean)."""
+        return self._scene.ground_effect_factor
+
+    @property
+    def deck_acceleration_mps2(self) -> float:
+        """a_p (m/s^2): ``Scene.deck_acceleration_mps2``."""
+        return self._scene.deck_acceleration_mps2
+
+    @property
+    def gravity_mps2(self) -> float:
+        """g (m/s^2) of the model."""
+        return self._g
