@@ -74,7 +74,10 @@ def run_scenario(overrides: dict, scenario: dict) -> dict:
 
 def sweep_fingerprint(spec: SweepSpec) -> str:
     """What identifies a sweep's landings: its seed, base and distributions (not ``n``)."""
-    text = json.dumps({"seed": spec.seed, "base": spec.base, "vary": spec.vary}, sort_keys=True)
+    what = {"seed": spec.seed, "base": spec.base, "vary": spec.vary}
+    if spec.cross:  # (absent without [cross]: the sweeps before crossing keep their fingerprint)
+        what["cross"] = spec.cross
+    text = json.dumps(what, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -163,7 +166,10 @@ def _belongs(spec: SweepSpec, fingerprint: str, data: dict) -> bool:
 
 def _check_same_sweep(out: Path, spec: SweepSpec, found: dict[int, dict]) -> None:
     desc = {"n": spec.n, "seed": spec.seed, "base": spec.base, "vary": spec.vary}
-    keys = ("seed", "base", "vary")
+    keys: tuple[str, ...] = ("seed", "base", "vary")
+    if spec.cross:
+        desc["cross"] = spec.cross
+        keys += ("cross",)
     f = out / SPEC_FILE
     fingerprint = sweep_fingerprint(spec)
     strangers = [i for i, data in sorted(found.items()) if not _belongs(spec, fingerprint, data)]
@@ -173,6 +179,8 @@ def _check_same_sweep(out: Path, spec: SweepSpec, found: dict[int, dict]) -> Non
             why = "" if isinstance(old, dict) and all(k in old for k in keys) else "not a sweep's record"
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             old, why = None, _why_unreadable(exc)
+        if not why and old.get("cross") and not spec.cross:
+            raise SweepError(f"out: {out} holds another sweep (cross differs); use a new folder")
         if not why and {k: old.get(k) for k in keys} != {k: desc[k] for k in keys}:
             raise SweepError(f"out: {out} holds another sweep (seed, base or vary differ); use a new folder")
         if why:
@@ -360,13 +368,13 @@ def _run(spec: SweepSpec, out: Path, backend: str, workers: int, ray_address: st
         for line in bad:
             _warn(f"{line}; that landing is run again")
         fingerprint = sweep_fingerprint(spec)
-        todo = [i for i in range(spec.n) if i not in found]
+        todo = [i for i in range(spec.landings) if i not in found]
         jobs = [(spec.overrides(i), spec.scenario(i)) for i in todo]
         workers = workers or (os.cpu_count() or 1)
         backend_results = (_local_results(jobs, workers) if backend == "local"
                            else _ray_results(jobs, ray_address, workers))  # fmt: skip
-        ok = sum(_success(r) for r in load_rows(out, spec.n))
-        bar = tqdm(total=spec.n, initial=spec.n - len(todo), unit="landing",
+        ok = sum(_success(r) for r in load_rows(out, spec.landings))
+        bar = tqdm(total=spec.landings, initial=spec.landings - len(todo), unit="landing",
                    disable=None if progress is None else not progress)  # fmt: skip
         try:
             # The handlers again once the backend runs: Ray installs its own on start.
@@ -385,11 +393,11 @@ def _run(spec: SweepSpec, out: Path, backend: str, workers: int, ray_address: st
                     bar.set_postfix(success=f"{ok}/{bar.n}")
         finally:
             bar.close()
-        rows = load_rows(out, spec.n)
+        rows = load_rows(out, spec.landings)
         write_results_csv(rows, out / "results.csv")
         from mjland.campaigns.sweep.summary import write_summary
 
-        write_summary(rows, out)
+        write_summary(rows, out, by=tuple(spec.cross) or ("scheme",))
     return rows
 
 

@@ -20,6 +20,22 @@ Distributions: ``{uniform = [lo, hi]}``, ``{integers = [lo, hi]}`` (hi exclusive
 ``{choice = [a, b, ...]}`` or a plain constant. Landing ``i`` is drawn from
 ``default_rng([seed, i])``: it does not depend on ``n`` or on which worker runs it.
 
+Crossing: a ``[cross]`` table names variables (any key of ``VARIABLES``, none also under
+``[vary]``), each with a list of values; every draw is then flown by every combination of
+them (their product, in the order the file gives the keys and values), so the
+combinations are compared on the very same starts, decks and noise::
+
+    [cross]
+    scheme = ["etac", "ttac", "etc", "pi", "adaptive_pi", "oracle_mpc"]
+    sensor = ["synthetic", "vision"]
+
+``n`` still counts draws: the sweep flies ``n x`` (number of combinations) landings. Landing
+``id = draw x combinations + combination``: its row holds ``draw`` (the draw's index, whose
+values it shares with the other combinations) and the crossed values; its draws come from
+``default_rng([seed, draw])``, so adding or removing a crossed value changes no draw. The
+summary has one row per combination (``mjland.campaigns.sweep.summary``). Without
+``[cross]`` nothing changes: ``id = draw`` and the rows have no ``draw`` key.
+
 Every distribution is checked over its whole range before any landing: each
 combination of the ends of the ranges (and of every choice) must make a configuration
 that mjland accepts. Every numeric field's allowed values form an interval, so the
@@ -136,6 +152,8 @@ class SweepSpec:
     seed: int = 0
     base: dict = field(default_factory=dict)
     vary: dict = field(default_factory=lambda: dict(DEFAULT_VARY))
+    #: Crossed variables: name -> list of values; every draw flies every combination.
+    cross: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
@@ -146,6 +164,15 @@ class SweepSpec:
             if name not in VARIABLES:
                 raise SweepError(f"vary.{name}: unknown; allowed: {', '.join(VARIABLES)}")
             _check_dist(name, spec)
+        for name, values in self.cross.items():
+            if name not in VARIABLES:
+                raise SweepError(f"cross.{name}: unknown; allowed: {', '.join(VARIABLES)}")
+            if name in self.vary:
+                raise SweepError(f"cross.{name}: also under [vary]; a variable is drawn or crossed, not both")
+            if not isinstance(values, list) or not values:
+                raise SweepError(f"cross.{name}: expected a non-empty list of values, got {values!r}")
+            if len(_ends({"choice": values})) != len(values):
+                raise SweepError(f"cross.{name}: a value is listed twice in {values!r}")
         Config().with_overrides(self.base)  # refuse unknown base keys now, not per landing
         for values in self.corners():  # and any value, over each whole range, that no landing takes
             try:
@@ -158,8 +185,8 @@ class SweepSpec:
 
         Past ``max_count`` of them, one variable at a time, the others at their first end.
         """
-        names = sorted(self.vary)
-        ends = [_ends(self.vary[n]) for n in names]
+        names = sorted(self.vary) + list(self.cross)
+        ends = [_ends(self.vary[n]) for n in sorted(self.vary)] + [list(v) for v in self.cross.values()]
         if math.prod(len(e) for e in ends) <= max_count:
             return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*ends)]
         first = {n: e[0] for n, e in zip(names, ends, strict=True)}
@@ -172,20 +199,38 @@ class SweepSpec:
         for name, value in values.items():
             section, key = VARIABLES[name]
             if field_name == f"{section}.{key}":
-                where = _describe(name, self.vary[name], value)
+                if name in self.cross:
+                    where = f"cross.{name}: {self.cross[name]!r} includes {value!r}"
+                else:
+                    where = _describe(name, self.vary[name], value)
                 return SweepError(f"{where}, which {field_name} refuses ({rule})")
         drawn = ", ".join(f"{k} = {v!r}" for k, v in values.items())
         return SweepError(f"{text} (for the draw {drawn})" if drawn else text)
 
+    def combinations(self) -> list[dict]:
+        """The crossed values of each combination, in order (one empty dict without ``[cross]``)."""
+        names = list(self.cross)
+        return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*self.cross.values())]
+
+    @property
+    def landings(self) -> int:
+        """Landings the sweep flies: ``n`` draws times the combinations."""
+        return self.n * len(self.combinations())
+
     def scenario(self, i: int) -> dict:
-        """Landing ``i``'s drawn values, keyed by variable name (plus ``id``)."""
-        rng = np.random.default_rng([self.seed, i])
+        """Landing ``i``'s drawn (and crossed) values, keyed by variable name (plus ``id``, ``draw``)."""
+        combos = self.combinations()
+        draw, c = divmod(i, len(combos))
+        rng = np.random.default_rng([self.seed, draw])
         # Draw in a fixed order so adding a variable does not shift the others' streams.
-        return {"id": i} | {name: _draw(rng, self.vary[name]) for name in sorted(self.vary)}
+        drawn = {name: _draw(rng, self.vary[name]) for name in sorted(self.vary)}
+        if not self.cross:
+            return {"id": i} | drawn
+        return {"id": i, "draw": draw} | drawn | combos[c]
 
     def overrides(self, i: int) -> dict:
         """Config overrides of landing ``i``: base, then its drawn values."""
-        return self.overrides_for({k: v for k, v in self.scenario(i).items() if k != "id"})
+        return self.overrides_for({k: v for k, v in self.scenario(i).items() if k not in ("id", "draw")})
 
     def overrides_for(self, values: dict) -> dict:
         """Config overrides for drawn ``values`` (keyed by variable name): base, then the values."""
@@ -199,9 +244,9 @@ class SweepSpec:
 def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | None = None) -> SweepSpec:
     """Read a sweep file (or use the defaults); ``n``/``seed`` from the CLI take precedence."""
     data = read_toml(path, SweepError) if path is not None else {}
-    unknown = set(data) - {"sweep", "base", "vary"}
+    unknown = set(data) - {"sweep", "base", "vary", "cross"}
     if unknown:
-        raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary")
+        raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary, cross")
     head = data.get("sweep", {})
     bad = set(head) - {"n", "seed", "preset"}
     if bad:
@@ -219,4 +264,5 @@ def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | Non
         seed=seed if seed is not None else head.get("seed", 0),
         base=base,
         vary=data.get("vary", dict(DEFAULT_VARY)),
+        cross=data.get("cross", {}),
     )
