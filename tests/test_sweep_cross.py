@@ -6,7 +6,8 @@ from mjland.campaigns.sweep.runner import run_sweep, sweep_fingerprint
 from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
 from mjland.campaigns.sweep.summary import summarize, summary_markdown
 
-VARY = {"h0_m": {"uniform": [1.5, 2.5]}, "v0_mps": {"uniform": [-0.5, 0.5]}, "deck_seed": {"integers": [0, 1000]}}
+VARY = {"h0_m": {"uniform": [1.5, 2.5]}, "v0_mps": {"uniform": [-0.5, 0.5]},
+        "deck_seed": {"integers": [0, 1000]}}
 
 
 def test_every_draw_is_flown_by_every_combination_with_the_same_draws():
@@ -43,7 +44,8 @@ def test_without_cross_nothing_changes():
         ({"scheme": []}, r"^cross\.scheme: expected a non-empty list"),
         ({"scheme": "etac"}, r"^cross\.scheme: expected a non-empty list"),
         ({"scheme": ["etac", "etac"]}, r"^cross\.scheme: a value is listed twice"),
-        ({"scheme": ["etac", "nope"]}, r"^cross\.scheme: \['etac', 'nope'\] includes 'nope', which run\.scheme"),
+        ({"scheme": ["etac", "nope"]},
+         r"^cross\.scheme: \['etac', 'nope'\] includes 'nope', which run\.scheme"),
         ({"snr_db": [35.0, 500.0]}, r"^cross\.snr_db: .* includes 500\.0, which sensor\.snr_db refuses"),
     ],
 )
@@ -80,7 +82,8 @@ def test_the_summary_has_one_row_per_combination():
     assert s["pi / synthetic"]["landing_time"].size == 0  # it never touched down
     md = summary_markdown(s, ("scheme", "sensor"))
     assert "| scheme / sensor | landings | success rate (95% CI) |" in md
-    assert "| etac / synthetic | 2 | 100.0% (34.2-100.0%) | 0.0400 / 0.0480 | 0.0200 / 0.0280 | 13.00 | 9.00 | 100.0 |" in md
+    assert ("| etac / synthetic | 2 | 100.0% (34.2-100.0%) | 0.0400 / 0.0480 | 0.0200 / 0.0280 | 13.00 | "
+            "9.00 | 100.0 |") in md
     assert "| pi / synthetic | 1 | 0.0% (0.0-79.3%) | - / - |" in md
 
 
