@@ -370,7 +370,8 @@ class BaselinesConfig:
     ``pi_*``: the fixed-gain constant-divergence PI (``run.scheme = "pi"``), tuned from Table I's
     start height. ``adaptive_*``: Ho et al.'s adaptive-gain landing (``"adaptive_pi"``): the start
     gain and its growth in the hover probe, the oscillation cue (a variance of x over the window,
-    low-passed, held ``transition_s``), the cut after it, the settle time and the gain floor;
+    low-passed, held ``transition_s``, or the command outside its bounds on ``saturation_fraction``
+    of the window), the cut after it, the settle time and the gain floor;
     ``adaptive_critical_gain_per_m`` turns the oscillation gain into a height estimate (reported).
     """
 
@@ -386,7 +387,8 @@ class BaselinesConfig:
     adaptive_reduction: float = 0.5
     adaptive_settle_s: float = 2.0
     adaptive_gain_min: float = 0.5
-    adaptive_critical_gain_per_m: float = 0.0
+    adaptive_saturation_fraction: float = 0.2
+    adaptive_critical_gain_per_m: float = 120.0
 
     def __post_init__(self):
         for n in ("pi_kp", "adaptive_gain_start", "adaptive_growth_per_s", "adaptive_osc_variance",
@@ -395,7 +397,8 @@ class BaselinesConfig:
         for n in ("pi_ki", "adaptive_ki_over_kp", "adaptive_transition_s", "adaptive_settle_s",
                   "adaptive_critical_gain_per_m"):  # fmt: skip
             check_nonneg("baselines", n, getattr(self, n), 1e4)
-        check_in_range("baselines", "adaptive_reduction", self.adaptive_reduction, 0.0, 1.0, lo_open=True)
+        for n in ("adaptive_reduction", "adaptive_saturation_fraction"):
+            check_in_range("baselines", n, getattr(self, n), 0.0, 1.0, lo_open=True)
 
 
 @dataclass(frozen=True)

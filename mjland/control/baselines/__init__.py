@@ -53,6 +53,7 @@ def _adaptive(config, truth=None) -> AdaptiveDivergenceLanding:
         window_s=b.adaptive_window_s, lowpass_s=b.adaptive_lowpass_s,
         transition_s=b.adaptive_transition_s, reduction=b.adaptive_reduction,
         settle_s=b.adaptive_settle_s, gain_min=b.adaptive_gain_min,
+        saturation_fraction=b.adaptive_saturation_fraction,
         critical_gain_per_m=b.adaptive_critical_gain_per_m,
     )  # fmt: skip
 

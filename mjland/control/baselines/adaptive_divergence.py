@@ -25,6 +25,13 @@ has three phases; written here on mjland's quantities (``u`` m/s^2 over hover,
    began: a constant divergence makes ``h = h_1 exp(x_ref t)``, so the gain stays the same
    fraction of the critical one all the way down (down to ``gain_min``).
 
+The probe also ends where the command (before clipping) lies outside the bounds on
+``saturation_fraction`` of the window: high up, the critical gain times the sensor noise
+exceeds the +-5 m/s^2 the vehicle may command, the loop turns into a relay on the noise
+and the oscillation never grows clear of it (the synthetic sensor at 35 dB: above about
+4 m). The gain found there is limited by the noise, not the height, and says so
+(``adaptive_probe_saturated``); the descent starts from it all the same.
+
 Deviations, each for a reason: the probe grows the gain by a factor per second (``exp(
 growth_per_s)``), not Paparazzi's 0.02 per second: the critical gain here is hundreds of
 times the start gain at 5-10 m; the phase ends at ``gain_min`` without Paparazzi's final
@@ -69,6 +76,7 @@ class AdaptiveDivergenceLanding:
         reduction: float,
         settle_s: float,
         gain_min: float,
+        saturation_fraction: float = 1.0,
         critical_gain_per_m: float | None = None,
     ):
         ok = (x_ref < 0 and dt_s > 0 and u_min < u_max and gain_start > 0 and ki_over_kp >= 0
@@ -85,6 +93,7 @@ class AdaptiveDivergenceLanding:
         self.transition_steps = int(round(transition_s / dt_s))
         self.reduction, self.settle_steps = float(reduction), int(round(settle_s / dt_s))
         self.gain_min = float(gain_min)
+        self.saturation_fraction = float(saturation_fraction)
         self.critical_gain_per_m = critical_gain_per_m
         self.reset()
 
@@ -95,6 +104,7 @@ class AdaptiveDivergenceLanding:
         self.integral = 0.0
         self.u = 0.0
         self.kp_osc: float | None = None
+        self.probe_saturated = False
         self.lp_cov = 0.0
         self._osc_steps = 0
         self._phase_k = 0
@@ -147,10 +157,13 @@ class AdaptiveDivergenceLanding:
             return
         cov = self.normalized_covariance()
         self.lp_cov += self.lp_alpha * (cov - self.lp_cov)
-        if cov > -self.osc_variance:  # not oscillating yet: raise the gain
+        saturated = sum(1 for u in self._us if not self.u_min <= u <= self.u_max) / max(1, len(self._us))
+        if cov > -self.osc_variance and saturated < self.saturation_fraction:  # not yet: raise the gain
             self.kp *= self.growth
-        self._osc_steps = self._osc_steps + 1 if self.lp_cov <= -self.osc_variance else 0
+        edge = self.lp_cov <= -self.osc_variance or saturated >= self.saturation_fraction
+        self._osc_steps = self._osc_steps + 1 if edge else 0
         if self._osc_steps > self.transition_steps:
+            self.probe_saturated = saturated >= self.saturation_fraction
             self.kp_osc = self.kp
             self.kp = self.kp_descend_start = self.reduction * self.kp
             self.integral = 0.0
@@ -177,6 +190,7 @@ class AdaptiveDivergenceLanding:
             "adaptive_descent_start_s": (self.phase_start_steps[DESCEND] * dt
                                          if DESCEND in self.phase_start_steps else None),  # fmt: skip
             "adaptive_height_estimate_m": self.height_estimate_m,
+            "adaptive_probe_saturated": self.probe_saturated,
         }
         return ControllerReport(
             adapts=rep.adapts, adaptation_steps=rep.adaptation_steps, control_steps=rep.control_steps,
