@@ -163,3 +163,16 @@ def test_table_one_scenario_outcomes(full_dir):
     for column in ("ttac_paper_law", "etac_paper_law"):
         assert ours["terminal_time_s"][column] is not None, column
         assert ours["rmse_flow_last4s"][column] < 0.04, column
+
+
+def test_the_baselines_table_sets_them_beside_the_papers_schemes_with_their_figure(quick_dir):
+    t = _table(quick_dir, "baselines")
+    assert list(t["runs"]) == ["ttac", "etac", "etc", "pi", "adaptive_pi", "oracle_mpc"]
+    affine = _table(quick_dir)
+    assert all(t["runs"][c] == affine["runs"][c] for c in ("ttac", "etac", "etc"))  # the same landings
+    for column, run_name in t["runs"].items():
+        assert load_toml(quick_dir / "runs" / run_name / "config.toml").run.scheme == column
+    md = (quick_dir / "table.md").read_text()
+    assert "the baselines beside TTAC, ETAC and ETC" in md
+    assert "oracle MPC" in md and "adaptive-gain PI (Ho et al.)" in md
+    assert (quick_dir / "figure_baselines.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

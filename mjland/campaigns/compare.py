@@ -1,11 +1,14 @@
-"""``mjland compare``: TTAC, ETAC and ETC on the paper's Table I scenario, plus Fig. 3.
+"""``mjland compare``: TTAC, ETAC and ETC on the paper's Table I scenario, plus Fig. 3, and the baselines.
 
 Every landing is an independent run folder under ``DIR/runs/``; the tables are built
 from those folders' own ``metrics.json``, so the table and the runs cannot disagree.
 Runs are spread over the machine's cores with a process pool. Every landing flies deck
 and noise seed ``EVALUATION_SEED`` (not one the controllers were tuned on). Both sensors
 fly the same default controller; the vision table adds the lag-tolerant preset as
-columns of its own beside it.
+columns of its own beside it. A third table per sensor sets the baselines
+(``mjland.control.baselines``) beside TTAC, ETAC and ETC on the same start and seed, and
+``figure_baselines.png`` draws x(t), h(t) and u(t) of ETAC, the PI laws and the oracle
+(ETC's chattering command in a panel of its own).
 """
 
 from __future__ import annotations
@@ -83,7 +86,18 @@ TABLES: dict[str, dict[str, tuple[str, dict[str, tuple[str, str]]]]] = {
         ),
     },
 }
+#: The baselines (mjland/control/baselines) flown beside the paper's schemes, on mjland's default.
+BASELINE_COLUMNS = ("pi", "adaptive_pi", "oracle_mpc")
+for _sensor in TABLES:
+    TABLES[_sensor]["baselines"] = ("affine", {sc: ("affine", sc) for sc in BASELINE_COLUMNS})
+#: Tables whose title is not their variant's.
+TABLE_TITLES = {
+    "baselines": "the baselines beside TTAC, ETAC and ETC (mjland's default controller): the fixed-gain "
+    "constant-divergence PI (kp 40, ki 50), Ho et al.'s adaptive-gain landing, the oracle MPC (ETAC's "
+    "MPC on the true eq. (1) model from the sim)",
+}
 COLUMN_TITLES = {
+    "pi": "PI (fixed gain)", "adaptive_pi": "adaptive-gain PI (Ho et al.)", "oracle_mpc": "oracle MPC",
     "ttac": "TTAC", "etac": "ETAC", "etc": "ETC",
     "ttac_paper_law": "TTAC, paper law", "etac_paper_law": "ETAC, paper law",
     "etac_lag_tolerant": "ETAC, lag-tolerant preset",
@@ -136,12 +150,14 @@ def plan(sensors: tuple[str, ...], quick: bool) -> tuple[list[RunSpec], dict]:
         return spec.name
 
     for sensor in sensors:
-        tables = TABLES[sensor] if not quick else {"affine": TABLES[sensor]["affine"]}
+        tables = TABLES[sensor] if not quick else {k: TABLES[sensor][k] for k in ("affine", "baselines")}
         for table, (variant, extra) in tables.items():
             columns = {sc: add(_spec(sensor, sc, variant, h_tab, v_tab, max_t)) for sc in SCHEMES}
             for column, (var, sc) in extra.items():
                 columns[column] = add(_spec(sensor, sc, var, h_tab, v_tab, max_t))
             layout["table"].setdefault(sensor, {})[table] = {"variant": variant, "columns": columns}
+            if table == "baselines":
+                layout.setdefault("baselines_figure", {})[sensor] = columns
         for scheme in ("etac", "etc"):
             for h0 in h0s:
                 for v0 in v0s:
@@ -230,7 +246,7 @@ def build_tables(layout: dict, runs_dir: Path) -> dict:
                     "paper": {"ttac": None, "etac": None, "etc": None},
                 })
             tables[sensor][table] = {
-                "title": VARIANTS[t["variant"]][0],
+                "title": TABLE_TITLES.get(table, VARIANTS[t["variant"]][0]),
                 "window": "Table I rows: start to the terminal instant (as the paper's); RMSE vs true flow",
                 "runs": columns,
                 "rows": rows,
@@ -273,7 +289,7 @@ def tables_markdown(tables: dict) -> str:
 def run_compare(out_dir: str, sensor: str = "both", workers: int = 0, quick: bool = False,
                 base_toml: str | None = None) -> int:
     """The ``mjland compare`` command; returns the exit status."""
-    from mjland.campaigns.figures import events_figure, landing_figure
+    from mjland.campaigns.figures import baselines_figure, events_figure, landing_figure
 
     sensors = ("synthetic", "vision") if sensor == "both" else (sensor,)
     out = Path(out_dir)
@@ -289,6 +305,7 @@ def run_compare(out_dir: str, sensor: str = "both", workers: int = 0, quick: boo
     write_atomic(out / "table.md", tables_markdown(tables))
     landing_figure(layout["figure"], runs_dir, out / "figure.png")
     events_figure(layout["table"], runs_dir, out / "figure_events.png")
+    baselines_figure(layout["baselines_figure"], runs_dir, out / "figure_baselines.png")
     print(tables_markdown(tables))
-    print(f"wrote table.md, table.json, figure.png and figure_events.png in {out}")
+    print(f"wrote table.md, table.json, figure.png, figure_events.png and figure_baselines.png in {out}")
     return 0

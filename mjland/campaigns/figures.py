@@ -1,4 +1,4 @@
-"""Figures of ``mjland compare``: the paper's Fig. 3 and the event/bound timelines."""
+"""Figures of ``mjland compare``: the paper's Fig. 3, the event/bound timelines, the baselines."""
 
 from __future__ import annotations
 
@@ -120,6 +120,64 @@ def events_figure(table_layout: dict, runs_dir: Path, path: Path) -> None:
         ax_t.legend(fontsize=8)
         for ax in (ax_p, ax_t):
             ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+#: The baselines figure: what each curve is (scheme -> label, colour, width).
+BASELINE_CURVES = {
+    "etac": ("ETAC", "tab:blue", 1.6),
+    "pi": ("PI, fixed gain", "tab:red", 1.0),
+    "adaptive_pi": ("adaptive-gain PI (Ho et al.)", "tab:green", 1.0),
+    "oracle_mpc": ("oracle MPC", "k", 1.0),
+}
+
+
+def baselines_figure(layout: dict, runs_dir: Path, path: Path) -> None:
+    """x(t), h(t) (log scale) and u(t) of ETAC, the two PI laws and the oracle, one column per sensor.
+
+    ``layout[sensor]`` maps a column (scheme) to its run. ETC's command chatters between its
+    bounds near the deck and would hide the others: it has the fourth row to itself.
+    """
+    plt = _plt()
+    sensors = list(layout)
+    fig, axes = plt.subplots(4, len(sensors), figsize=(7 * len(sensors), 12), squeeze=False, sharex="col",
+                             gridspec_kw={"height_ratios": [1.2, 1.2, 1.2, 0.8]})  # fmt: skip
+    for col, sensor in enumerate(sensors):
+        ax_x, ax_h, ax_u, ax_etc = axes[:, col]
+        runs = layout[sensor]
+        x_ref = None
+        for scheme, (label, colour, lw) in BASELINE_CURVES.items():
+            if scheme not in runs:
+                continue
+            tr = _traj(runs_dir, runs[scheme])
+            t = tr["t_s"]
+            ax_x.plot(t, tr["x_true"], color=colour, lw=lw, label=label)
+            ax_h.semilogy(t, np.maximum(tr["h_m"], 1e-3), color=colour, lw=lw, label=label)
+            ax_u.plot(t, tr["u_mps2"], color=colour, lw=0.7 * lw, alpha=0.85, label=label)
+            if x_ref is None:
+                x_ref = load_toml(runs_dir / runs[scheme] / "config.toml").run.x_ref
+        if "etc" in runs:
+            tr = _traj(runs_dir, runs["etc"])
+            ax_etc.plot(tr["t_s"], tr["u_mps2"], color="tab:purple", lw=0.5, label="ETC (no adaptation)")
+            ax_etc.legend(fontsize=8, loc="upper right")
+        if x_ref is not None:
+            ax_x.axhline(x_ref, color="grey", ls="--", lw=1, label=f"x_ref = {x_ref:g}")
+        ax_x.set_ylim(-1.0, 0.6)
+        ax_x.set_title(f"{sensor} sensor: optic flow x = hdot/h (true)")
+        ax_x.set_ylabel("x (1/s)")
+        ax_x.legend(fontsize=8, loc="lower right")
+        ax_h.set_title("camera height above the deck h (log scale)")
+        ax_h.set_ylabel("h (m)")
+        ax_u.set_title("command u (vertical acceleration over hover)")
+        ax_u.set_ylabel("u (m/s^2)")
+        ax_etc.set_title("ETC's command, on its own (it chatters near the deck)")
+        ax_etc.set_ylabel("u (m/s^2)")
+        ax_etc.set_xlabel("time (s)")
+        for ax in (ax_x, ax_h, ax_u, ax_etc):
+            ax.grid(alpha=0.3, which="both")
+    fig.suptitle("ETAC beside the baselines: the same start, deck and noise seed for each")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
