@@ -179,7 +179,9 @@ def test_the_oracle_tracks_no_worse_than_etac_on_the_same_start_and_seed():
 def test_a_baseline_run_folder_re_runs_from_its_config(tmp_path):
     first = land(_config("adaptive_pi", max_time_s=12.0), out_dir=tmp_path / "a", record=False)
     again = land(mjland.config.load_toml(tmp_path / "a" / "config.toml"), record=False)
-    strip = lambda m: {k: v for k, v in m.items() if k not in TIMING_KEYS and k != "to_touchdown"}  # noqa: E731
+    def strip(m):
+        return {k: v for k, v in m.items() if k not in TIMING_KEYS and k != "to_touchdown"}
+
     assert strip(again.metrics) == strip(first.metrics) and again.metrics["scheme"] == "adaptive_pi"
     for key, col in first.trajectory.items():
         if key not in TIMING_COLUMNS:
