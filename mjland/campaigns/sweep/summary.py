@@ -67,7 +67,7 @@ def summarize(rows: list[dict], by: tuple[str, ...] = ("scheme",)) -> dict:
     """Figures per group of a sweep (by scheme; by the crossed variables of a ``[cross]`` sweep)."""
     out = {}
     labels: list[str] = []
-    for r in rows:  # groups in the order they first appear (a cross sweep: the file's order)
+    for r in rows:  # groups in the order they first appear (sorted when by scheme alone, as before)
         if (lab := group_label(r, by)) not in labels:
             labels.append(lab)
     if by == ("scheme",):
