@@ -31,6 +31,8 @@ def bad_toml(tmp_path):
         (["land", "--out", "{a_file}"], "out"),
         (["land", "--set", "run.h0_m"], "--set"),
         (["land", "--set", "mpc.horizon=0"], "mpc.horizon"),
+        (["land", "--scheme", "pi", "--set", "baselines.pi_kp=-1"], "baselines.pi_kp"),
+        (["land", "--set", "baselines.adaptive_reduction=1.5"], "baselines.adaptive_reduction"),
         (["bench", "gpu"], "gpu"),
         (["replay", "{missing}"], "replay"),
         (["replay", "{a_file}"], "replay"),
