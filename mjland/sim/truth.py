@@ -305,8 +305,9 @@ class SceneTruth(KinematicTruth):
 class OracleView:
     """The truth an oracle controller may read, and nothing else (``mjland.control.baselines.oracle_mpc``).
 
-    Built by the landing around its Scene for ``run.scheme = "oracle_mpc"`` alone; no
-    other controller is handed one.
+    The landing builds one around its Scene for a baseline scheme, and
+    ``mjland.control.baselines.make_baseline`` hands it to the oracle alone: no other
+    controller is given one.
     """
 
     __slots__ = ("_scene", "_g")
