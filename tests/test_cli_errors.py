@@ -33,6 +33,8 @@ def bad_toml(tmp_path):
         (["land", "--set", "mpc.horizon=0"], "mpc.horizon"),
         (["land", "--sensor", "vision", "--set", "camera.drop_probability=0.95"], "camera.drop_probability"),
         (["land", "--set", "camera.latency_s=1.0"], "camera.latency_s"),
+        (["land", "--scheme", "pi", "--set", "baselines.pi_kp=-1"], "baselines.pi_kp"),
+        (["land", "--set", "baselines.adaptive_reduction=1.5"], "baselines.adaptive_reduction"),
         (["bench", "gpu"], "gpu"),
         (["replay", "{missing}"], "replay"),
         (["replay", "{a_file}"], "replay"),
