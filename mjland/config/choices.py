@@ -15,6 +15,10 @@ FLOW_METHODS = ("lk_keyframe", "lk_pair", "dis_keyframe", "ecc_keyframe")
 FLOW_ESTIMATORS = ("inertial", "image")
 #: Which columns of the Koopman model the adaptation law corrects (``mjland.koopman.adaptation``).
 STRUCTURES = ("input_affine", "full", "paper_law", "constant_trend", "constant_scaled")
+#: Sea states of ``[sea] state``: 0 none (the [platform] heave), 2-5 the WMO code (``mjland.sim.sea``).
+SEA_STATE_CODES = (0, 2, 3, 4, 5)
+#: Dryden turbulence intensities of ``[wind] turbulence`` (``mjland.sim.wind``, MIL-HDBK-1797).
+TURBULENCE_LEVELS = ("off", "mean", "light", "moderate", "severe")
 #: The MPC's input cost (``mjland.control.cost_shaping``): the paper's ``R u^2``, or scaled and steady.
 INPUT_COSTS = ("paper", "steady_gain_scaled")
 
@@ -24,8 +28,10 @@ __all__ = [
     "INPUT_COSTS",
     "PROFILES",
     "SCHEMES",
+    "SEA_STATE_CODES",
     "SENSORS",
     "STRUCTURES",
     "TEXTURES",
     "TEXTURE_FAMILIES",
+    "TURBULENCE_LEVELS",
 ]

@@ -31,9 +31,11 @@ from mjland.config.choices import (
     INPUT_COSTS,
     PROFILES,
     SCHEMES,
+    SEA_STATE_CODES,
     SENSORS,
     STRUCTURES,
     TEXTURES,
+    TURBULENCE_LEVELS,
 )
 from mjland.config.files import dump_toml, read_toml, resolve_path
 
@@ -45,6 +47,10 @@ X_REF_MIN = -1.0  # steepest flow reference (1/s): a descent at 1 m/s per metre 
 MAX_TIME_CAP_S = 600.0  # one landing simulates at most ten minutes
 # The shipped scene's offscreen buffer (models/scene.xml <global offwidth offheight>).
 IMAGE_MAX_W, IMAGE_MAX_H = 640, 480
+# At sea (docs/at_sea.md): mean wind and gusts up to 20 m/s (39 kt, beyond a small quadrotor's
+# thrust: 52 N of rotors against ~8 N of drag at 20 m/s); IMU noise up to 100 x an MPU-6000's.
+WIND_MAX_MPS = 20.0
+IMU_NOISE_SCALE_MAX = 100.0
 
 
 @dataclass(frozen=True)
@@ -125,6 +131,9 @@ class VehicleConfig:
     # stay below the attitude loop's bandwidth down to touchdown (h ~ 0.1 m), so k is small
     # (what 0.1 does: docs/tuning.md, "Inner loop and scene").
     lateral_hold_gain: float = 0.1
+    # Tilt (rad) per unit integrated ventral flow: 0 (off) by default; at sea the integral holds
+    # the vehicle against a steady wind the proportional term alone drifts in (docs/at_sea.md).
+    lateral_hold_ki: float = 0.0
     lateral_hold: bool = True
     tipover_deg: float = 60.0
     max_tilt_deg: float = 10.0
@@ -132,7 +141,7 @@ class VehicleConfig:
     def __post_init__(self):
         # Caps far above the defaults; larger gains only destabilise the 100 Hz loop.
         for n, hi in (("attitude_kp", 1e4), ("attitude_kd", 1e3), ("yaw_kp", 1e3), ("yaw_kd", 1e2),
-                      ("lateral_hold_gain", 10.0)):  # fmt: skip
+                      ("lateral_hold_gain", 10.0), ("lateral_hold_ki", 10.0)):  # fmt: skip
             check_nonneg("vehicle", n, getattr(self, n), hi)
         check_bool("vehicle", "lateral_hold", self.lateral_hold)
         check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
@@ -352,6 +361,124 @@ class FailsafeConfig:
 
 
 @dataclass(frozen=True)
+class SeaConfig:
+    """Deck motion by sea state (mjland/sim/sea.py, docs/at_sea.md): off (state 0) by default.
+
+    ``state`` 0: the ``[platform]`` heave profile flies (the paper's sum of sines, the default);
+    2-5: the WMO sea state's heave, roll and pitch of a frigate-size deck, replacing it. The
+    realisation's seed is drawn from ``seed`` and ``platform.seed`` (the sweeps' deck seed).
+    ``gamma``: JONSWAP peak enhancement (1: Pierson-Moskowitz).
+    """
+
+    state: int = 0
+    seed: int = 0
+    gamma: float = 1.0
+
+    def __post_init__(self):
+        if isinstance(self.state, bool) or self.state not in SEA_STATE_CODES:
+            allowed = ", ".join(str(c) for c in SEA_STATE_CODES)
+            raise ConfigError(
+                f"sea.state: got {self.state!r}; allowed: {allowed} (0: no sea, the [platform] heave; "
+                "2-5: WMO sea state code)"
+            )
+        check_int("sea", "seed", self.seed, 0)
+        check_in_range("sea", "gamma", self.gamma, 1.0, 7.0)
+
+    @property
+    def enabled(self) -> bool:
+        """A sea state is on (the deck heaves, rolls and pitches by it)."""
+        return self.state != 0
+
+
+@dataclass(frozen=True)
+class WindConfig:
+    """Wind on the vehicle (mjland/sim/wind.py, docs/at_sea.md): none by default.
+
+    ``mean_speed_mps`` towards ``direction_deg`` (from world +x towards +y); ``turbulence``
+    the Dryden intensity of MIL-HDBK-1797's low-altitude model: "light", "moderate",
+    "severe" (W20 = 15, 30, 45 kt), "mean" (the spec's rule: W20 = the mean wind) or "off";
+    one 1-cosine gust of ``gust_speed_mps`` towards ``gust_direction_deg`` from ``gust_start_s``,
+    rising over ``gust_rise_s``, held ``gust_hold_s``, then falling. Seeded by ``seed`` and
+    ``run.seed``. The drag on the body is ``mjland.sim.wind.QUADROTOR_DRAG``.
+    """
+
+    mean_speed_mps: float = 0.0
+    direction_deg: float = 0.0
+    turbulence: str = "off"
+    seed: int = 0
+    gust_speed_mps: float = 0.0
+    gust_direction_deg: float = 0.0
+    gust_start_s: float = 5.0
+    gust_rise_s: float = 1.0
+    gust_hold_s: float = 1.0
+
+    def __post_init__(self):
+        check_in_range("wind", "mean_speed_mps", self.mean_speed_mps, 0.0, WIND_MAX_MPS)
+        check_in_range("wind", "direction_deg", self.direction_deg, -360.0, 360.0)
+        check_choice("wind", "turbulence", self.turbulence, TURBULENCE_LEVELS)
+        check_int("wind", "seed", self.seed, 0)
+        check_in_range("wind", "gust_speed_mps", self.gust_speed_mps, 0.0, WIND_MAX_MPS)
+        check_in_range("wind", "gust_direction_deg", self.gust_direction_deg, -360.0, 360.0)
+        check_in_range("wind", "gust_start_s", self.gust_start_s, 0.0, MAX_TIME_CAP_S)
+        check_in_range("wind", "gust_rise_s", self.gust_rise_s, 0.0, 60.0, lo_open=True)
+        check_in_range("wind", "gust_hold_s", self.gust_hold_s, 0.0, MAX_TIME_CAP_S)
+
+    @property
+    def enabled(self) -> bool:
+        """Any wind at all (a force on the body)."""
+        return self.mean_speed_mps > 0.0 or self.turbulence != "off" or self.gust_speed_mps > 0.0
+
+
+@dataclass(frozen=True)
+class MotorsConfig:
+    """Rotor lag and vehicle variation (mjland/sim/motors.py, vehicle_variation.py): off by default.
+
+    ``time_constant_s`` 0: the rotors respond instantly (today's model); > 0: a first-order
+    lag per rotor in MuJoCo's actuator dynamics. ``mass_rel_std`` and ``thrust_gain_rel_std``:
+    relative spread of the true mass and of each rotor's thrust gain (the inner loop keeps
+    the nominal numbers), drawn from ``seed`` and ``run.seed``.
+    """
+
+    time_constant_s: float = 0.0
+    mass_rel_std: float = 0.0
+    thrust_gain_rel_std: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        check_in_range("motors", "time_constant_s", self.time_constant_s, 0.0, 0.5)
+        check_in_range("motors", "mass_rel_std", self.mass_rel_std, 0.0, 0.3)
+        check_in_range("motors", "thrust_gain_rel_std", self.thrust_gain_rel_std, 0.0, 0.3)
+        check_int("motors", "seed", self.seed, 0)
+
+    @property
+    def varies(self) -> bool:
+        """Mass or thrust gains are drawn."""
+        return self.mass_rel_std > 0.0 or self.thrust_gain_rel_std > 0.0
+
+
+@dataclass(frozen=True)
+class ImuConfig:
+    """IMU errors (mjland/sim/imu.py, docs/at_sea.md): off (exact readings) by default.
+
+    ``enabled``: the gyro and accelerometer carry an InvenSense MPU-6000's white noise and
+    bias random walk times ``noise_scale``, and the inner loop flies on a Mahony attitude
+    estimate from those readings (gain ``attitude_kp``), not on the true attitude. Seeded
+    by ``seed`` and ``run.seed``.
+    """
+
+    enabled: bool = False
+    noise_scale: float = 1.0
+    attitude_kp: float = 0.05
+    seed: int = 0
+
+    def __post_init__(self):
+        check_bool("imu", "enabled", self.enabled)
+        check_in_range("imu", "noise_scale", self.noise_scale, 0.0, IMU_NOISE_SCALE_MAX)
+        check_in_range("imu", "attitude_kp", self.attitude_kp, 0.0, 10.0)
+        check_int("imu", "seed", self.seed, 0)
+
+
+@dataclass(frozen=True)
 class ExperimentalConfig:
     """Options no shipped configuration uses, kept to reproduce what docs/tuning.md measured."""
 
@@ -378,6 +505,10 @@ class Config:
     run: RunConfig = field(default_factory=RunConfig)
     failsafe: FailsafeConfig = field(default_factory=FailsafeConfig)
     experimental: ExperimentalConfig = field(default_factory=ExperimentalConfig)
+    sea: SeaConfig = field(default_factory=SeaConfig)
+    wind: WindConfig = field(default_factory=WindConfig)
+    motors: MotorsConfig = field(default_factory=MotorsConfig)
+    imu: ImuConfig = field(default_factory=ImuConfig)
 
     def __post_init__(self):
         dt = self.scene.control_dt_s
@@ -455,6 +586,10 @@ __all__ = [
     "RunConfig",
     "FailsafeConfig",
     "ExperimentalConfig",
+    "ImuConfig",
+    "MotorsConfig",
+    "SeaConfig",
+    "WindConfig",
     "H0_MAX_M",
     "V0_MAX_MPS",
     "X_REF_MIN",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -38,7 +39,10 @@ DECK_TEXTURE = "deck_tex"
 
 
 def load_model(
-    path: str | Path, textures: bool = True, deck_texture: np.ndarray | None = None
+    path: str | Path,
+    textures: bool = True,
+    deck_texture: np.ndarray | None = None,
+    edit: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> mujoco.MjModel:
     """Compile the MJCF scene, with an error naming the file and what is wrong.
 
@@ -46,7 +50,9 @@ def load_model(
     compiling: nothing looks at the deck's 1024 x 1024 PNG when no camera renders, and
     decoding it is a visible share of a synthetic landing (docs/tuning.md). Physics are
     identical (textures are visual only; a test checks the bits). ``deck_texture`` (H x W grey
-    or H x W x 3 RGB uint8) replaces the deck's image (``mjland.sim.deck_texture``).
+    or H x W x 3 RGB uint8) replaces the deck's image (``mjland.sim.deck_texture``). ``edit``
+    changes the MjSpec before compiling (the at-sea joints and actuator dynamics,
+    ``mjland.sim.at_sea``); without one the default model compiles as it always did.
     """
     p = Path(path)
     if not p.is_file():
@@ -55,7 +61,7 @@ def load_model(
             "in the mjland repository)"
         )
     try:
-        if textures and deck_texture is None:
+        if textures and deck_texture is None and edit is None:
             return mujoco.MjModel.from_xml_path(str(p))
         spec = mujoco.MjSpec.from_file(str(p))
         for tex in spec.textures:
@@ -65,6 +71,8 @@ def load_model(
                 tex.width = tex.height = 8
         if textures and deck_texture is not None:
             _set_deck_texture(spec, p, deck_texture)
+        if edit is not None:
+            edit(spec)
         return spec.compile()
     except ValueError as exc:
         raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None

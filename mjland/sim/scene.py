@@ -33,12 +33,16 @@ import numpy as np
 from mjland.config import Config, resolve_path
 from mjland.errors import InputError
 from mjland.interfaces import SceneLayout
+from mjland.sim import at_sea
 from mjland.sim.deck_texture import deck_texture_for
+from mjland.sim.deck_tilt import DeckTiltServos
 from mjland.sim.ground_effect import RotorGeometry, make_factor_function
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
+from mjland.sim.motors import settle_motors
 from mjland.sim.platform import heave_profile
 from mjland.sim.truth import CAMERA_NAME, SceneTruth
 from mjland.sim.vehicle import InnerLoop, VehicleParams
+from mjland.sim.vehicle_variation import apply_mass_scale
 
 ROTOR_NAMES = ("fl", "fr", "rl", "rr")
 _DOWN = np.array([0.0, 0.0, -1.0])
@@ -55,7 +59,8 @@ class Scene(SceneTruth):
         self.textured = config.sensor.kind == "vision" if textures is None else bool(textures)
         deck_image = deck_texture_for(config.platform) if self.textured else None
         self.model = load_model(
-            resolve_path(config.scene.model_path), textures=self.textured, deck_texture=deck_image
+            resolve_path(config.scene.model_path), textures=self.textured, deck_texture=deck_image,
+            edit=at_sea.spec_edit(config),
         )
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -67,13 +72,26 @@ class Scene(SceneTruth):
                 "implicit or Euler"
             )
         self._ids(m)
-        self.profile = heave_profile(config.platform, z0_m=self.deck_rest_surface_z_m)
+        # At sea (each None unless its config section is on: the default loop is untouched).
+        self._tilt = DeckTiltServos(m) if config.sea.enabled else None
+        if config.sea.enabled:
+            self.profile = at_sea.sea_profile(config, z0_m=self.deck_rest_surface_z_m)
+        else:
+            self.profile = heave_profile(config.platform, z0_m=self.deck_rest_surface_z_m)
+        self._tilt_ref = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self.geometry = self._rotor_geometry(m)
         ge = config.ground_effect
         self._ge_enabled = ge.enabled
         self._factor = make_factor_function(self.geometry, ge.k_b, ge.max_factor)
-        self.vehicle_params = self._vehicle_params(m)
-        self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle)
+        self.vehicle_params = self._vehicle_params(m)  # nominal: what the inner loop knows
+        self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle, config.scene.control_dt_s)
+        self.variation = at_sea.vehicle_variation(config)
+        self._thrust_gains: list[float] | None = None
+        if self.variation is not None:
+            apply_mass_scale(m, self.variation.mass_scale)
+            self._thrust_gains = list(self.variation.thrust_gains)
+        self._lagged = config.motors.time_constant_s > 0.0
+        self._imu = at_sea.ImuChain(config) if config.imu.enabled else None
         self._tipover_cos = math.cos(math.radians(config.vehicle.tipover_deg))
         # Per-substep state written by the substep hook (preallocated: no per-step allocation),
         # and views into MjData/MjModel memory (valid for the data's lifetime).
@@ -97,6 +115,12 @@ class Scene(SceneTruth):
         self._gyro_view = d.sensordata[self._gyro]
         self._ref = (0.0, self.profile.z0_m, 0.0, 0.0)  # (t_k, z, v, a) of the deck profile
         self._substep_hooks: list[Callable[[mujoco.MjModel, mujoco.MjData], None]] = []
+        self._accel_view = d.sensordata[self._accel]
+        self.wind: at_sea.WindForce | None = None
+        if config.wind.enabled:
+            self.wind = at_sea.WindForce(config, self._quad, self._free_dof)
+            self._substep_hooks.append(self.wind)
+        self._contact: dict | None = None
         self._closed = False
         self.reset(3.0, 0.0)
 
@@ -138,6 +162,12 @@ class Scene(SceneTruth):
         self._ff_mass = self._deck_mass + (m.opt.timestep * self._servo_kv if implicit else 0.0)
         self._foot_radius = float(m.geom_size[self._feet[0], 0])
         self._foot_pos_body = m.geom_pos[self._feet].copy()
+        # Tip-over geometry: the feet's support rectangle (half sides) and the centre of mass
+        # height above the feet's contact points, body axes.
+        feet = self._foot_pos_body
+        self._support_half_m = (float(np.abs(feet[:, 0]).min()), float(np.abs(feet[:, 1]).min()))
+        com = m.body_ipos[self._quad]
+        self._com_above_feet_m = float(com[2] - (feet[:, 2].min() - self._foot_radius))
         self._dt = float(m.opt.timestep)
         w = mujoco.mjtWarning
         self._warn_bad = [int(w.mjWARN_BADQPOS), int(w.mjWARN_BADQVEL), int(w.mjWARN_BADQACC)]
@@ -219,6 +249,9 @@ class Scene(SceneTruth):
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         zp, vp, ap = self.profile.state(0.0)
+        if self._tilt is not None:
+            self._tilt_ref = self.profile.tilt_state(0.0)
+            self._tilt.set_state(d, self._tilt_ref)
         d.qpos[self._heave_qpos] = zp - self.deck_rest_surface_z_m
         d.qvel[self._heave_dof] = vp
         q = self._free_qpos
@@ -227,11 +260,15 @@ class Scene(SceneTruth):
         d.qvel[self._free_dof + 2] = vp + v0
         self._ref = (0.0, zp, vp, ap)
         d.ctrl[self._rotor_ctrl] = self.inner_loop.hover_thrust_n
-        self._gain[self._rotor_act] = 1.0
+        if self._lagged:
+            settle_motors(m, d)  # the rotors already at hover speed
+        self._gain[self._rotor_act] = 1.0 if self._thrust_gains is None else self._thrust_gains
         self._factors = [1.0] * 4
         self._thrust_cmd = np.full(4, self.inner_loop.hover_thrust_n)
-        self.inner_loop.yaw_ref_rad = 0.0
-        self.inner_loop.saturated = False
+        self.inner_loop.reset()
+        if self.wind is not None:
+            p = self.vehicle_params
+            self.inner_loop.flow_integral = at_sea.trim_flow_integral(self.config, p.mass_kg, p.gravity_mps2)
         self._touchdown_time_s: float | None = None
         self._touchdown_speed: float | None = None
         self._outcome: str | None = None
@@ -239,7 +276,13 @@ class Scene(SceneTruth):
         self._fault_reason: str | None = None
         self._deck_v_substep = vp
         self._bad0 = sum(w.number for w in self._bad_warnings)
+        self._contact = None
+        if self.wind is not None:
+            self.wind.reset()
         self.forward()
+        if self._imu is not None:
+            self._imu.reset()
+            self._imu.sample(self._gyro_view.tolist(), self._accel_view.tolist())
 
     def forward(self) -> None:
         """Recompute derived quantities (and the rotor rays) after the state was edited by hand."""
@@ -280,14 +323,20 @@ class Scene(SceneTruth):
                 self._fault_reason = f"non-finite command u = {u_mps2!r}"
             return
         d = self.data
-        thrusts = self.inner_loop.command(  # plain floats: numpy scalar arithmetic is ~3x slower
-            float(u_mps2), self._quat_view.tolist(), self._gyro_view.tolist(), ventral_flow
-        )
+        imu = self._imu
+        if imu is None:
+            thrusts = self.inner_loop.command(  # plain floats: numpy scalar arithmetic is ~3x slower
+                float(u_mps2), self._quat_view.tolist(), self._gyro_view.tolist(), ventral_flow
+            )
+        else:  # the attitude estimate and the gyro as the IMU reports them
+            thrusts = self.inner_loop.command(float(u_mps2), imu.quat, imu.gyro, ventral_flow)
         self._thrust_cmd[:] = thrusts
         self._ctrl[self._rotor_ctrl] = thrusts
         t = d.time
         if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
             self._ref = (t, *self.profile.state(t))
+            if self._tilt is not None:
+                self._tilt_ref = self.profile.tilt_state(t)
         m = self.model
         step1, step2, hook = mujoco.mj_step1, mujoco.mj_step2, self._on_substep
         for _ in range(self.n_substeps):
@@ -301,6 +350,10 @@ class Scene(SceneTruth):
         t = d.time
         ref = (t, *self.profile.state(t))
         self._ref = ref
+        if self._tilt is not None:
+            self._tilt_ref = self.profile.tilt_state(t)
+        if imu is not None:
+            imu.sample(self._gyro_view.tolist(), self._accel_view.tolist())
         err = abs(self._deck_xpos[2] - ref[1])
         if err > self._max_track_err:
             self._max_track_err = err
@@ -318,12 +371,17 @@ class Scene(SceneTruth):
             factor = self._factor
             factors = [factor(z) if z >= 0.0 else 1.0 for z in heights]  # -1: no surface below
             self._factors = factors
+            k = self._thrust_gains
+            if k is not None:  # per-rotor thrust gains of a varied vehicle
+                factors = [f * g for f, g in zip(factors, k, strict=True)]
             self._gain[self._rotor_ctrl] = factors
         t_k, z_k, v_k, a_k = self._ref
         s = d.time - t_k
         ctrl = self._ctrl
         ctrl[self._servo] = z_k + (v_k + 0.5 * a_k * s) * s - self.deck_rest_surface_z_m
         ctrl[self._ff] = self._ff_mass * a_k + self._servo_kv * (v_k + a_k * s)
+        if self._tilt is not None:
+            self._tilt.set_controls(ctrl, self._tilt_ref, s)
         self._deck_v_substep = self._qvel[self._heave_dof]  # for the deck's true acceleration
         if d.ncon and self._touchdown_time_s is None:
             self._detect_touchdown(d)
@@ -336,10 +394,69 @@ class Scene(SceneTruth):
         for g1, g2 in d.contact.geom[: d.ncon]:
             if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet):
                 self._touchdown_time_s = float(d.time)
-                self._touchdown_speed = -float(
-                    d.qvel[self._free_dof + 2] - d.qvel[self._heave_dof]
-                )
+                vertical = -float(d.qvel[self._free_dof + 2] - d.qvel[self._heave_dof])
+                self._contact = self._deck_contact(d, vertical)
+                self._touchdown_speed = self._contact["touchdown_normal_speed_mps"]
                 return
+
+    @property
+    def attitude_estimate(self) -> np.ndarray | None:
+        """The inner loop's attitude estimate (w, x, y, z) from the IMU; None when it flies on the truth."""
+        return None if self._imu is None else np.array(self._imu.quat)
+
+    @property
+    def deck_contact(self) -> dict | None:
+        """The deck-relative touchdown figures at first foot-deck contact (None before it)."""
+        return None if self._contact is None else dict(self._contact)
+
+    def _deck_contact(self, d: mujoco.MjData, vertical_speed: float) -> dict:
+        """Touchdown relative to the deck: speed along its normal, tilt, offset from its centre, tip-over.
+
+        With the default (flat, heaving) deck the normal speed is the vertical closing speed,
+        the same expression as before. Tip-over: the vehicle, pivoting about the foot edge
+        ahead of its motion over the deck, tips if the angular momentum about that edge
+        carries the centre of mass over it (point-mass toppling, docs/at_sea.md), or if it
+        touches tilted past that edge's angle.
+        """
+        q = self._quad_xpos.tolist()
+        s = self._deck_xpos.tolist()
+        f = self._free_dof
+        v = d.qvel[f : f + 3].tolist()
+        r = self._quad_xmat.tolist()
+        if self._tilt is None:
+            n = (0.0, 0.0, 1.0)
+            normal_speed = vertical_speed
+            rel = (v[0], v[1], v[2] - float(d.qvel[self._heave_dof]))
+            offset = math.hypot(q[0] - s[0], q[1] - s[1])
+            deck_tilt = 0.0
+        else:
+            n = self.deck_normal
+            pv = self._deck_point_velocity(q)
+            rel = (v[0] - pv[0], v[1] - pv[1], v[2] - pv[2])
+            normal_speed = -(rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2])
+            dq = (q[0] - s[0], q[1] - s[1], q[2] - s[2])
+            along = dq[0] * n[0] + dq[1] * n[1] + dq[2] * n[2]
+            offset = math.sqrt(max(sum(x * x for x in dq) - along * along, 0.0))
+            deck_tilt = self.deck_tilt_deg
+        cos_rel = r[2] * n[0] + r[5] * n[1] + r[8] * n[2]  # body z . deck normal
+        tilt_rel = math.degrees(math.acos(min(1.0, max(-1.0, cos_rel))))
+        vb = (r[0] * rel[0] + r[3] * rel[1] + r[6] * rel[2], r[1] * rel[0] + r[4] * rel[1] + r[7] * rel[2])
+        g = float(-self.model.opt.gravity[2])
+        hc = self._com_above_feet_m
+        tipped = False
+        for speed, a in ((vb[0], self._support_half_m[0]), (vb[1], self._support_half_m[1])):
+            arm = math.hypot(a, hc)
+            if 0.5 * (speed * hc / arm) ** 2 > g * (arm - hc) or tilt_rel > math.degrees(math.atan2(a, hc)):
+                tipped = True
+        return {
+            "touchdown_normal_speed_mps": float(normal_speed),
+            "touchdown_vertical_speed_mps": float(vertical_speed),
+            "touchdown_lateral_speed_mps": float(math.hypot(vb[0], vb[1])),
+            "deck_tilt_at_contact_deg": float(deck_tilt),
+            "vehicle_tilt_to_deck_deg": float(tilt_rel),
+            "touchdown_offset_m": float(offset),
+            "tipped_on_deck": tipped,
+        }
 
     def _check_end(self) -> str | None:
         q = self._qpos

@@ -10,7 +10,10 @@ scaled by zeta in the physics, so ``a = zeta (g + u) - g`` emerges (paper eq. 1)
 Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
 v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
 ``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
-like 1/h near the deck, which the tilt clip bounds.
+like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds an
+integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
+in a steady wind the proportional term alone leaves the vehicle drifting downwind
+(docs/at_sea.md); 0 (the default) is the loop as it always was.
 """
 
 from __future__ import annotations
@@ -53,8 +56,9 @@ def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, f
 class InnerLoop:
     """u (m/s^2, relative to hover) + attitude + gyro -> four rotor thrusts (N) and a saturation flag."""
 
-    def __init__(self, params: VehicleParams, config: VehicleConfig):
+    def __init__(self, params: VehicleParams, config: VehicleConfig, dt_s: float = 0.01):
         self.params = params
+        self.dt_s = float(dt_s)
         self.config = config
         rows = [
             [1.0, 1.0, 1.0, 1.0],
@@ -70,6 +74,13 @@ class InnerLoop:
         self._max_tilt_rad = math.radians(config.max_tilt_deg)
         self.yaw_ref_rad = 0.0
         self.saturated = False
+        self.flow_integral = [0.0, 0.0]  # int fu dt, int fv dt (lateral_hold_ki > 0 only)
+
+    def reset(self) -> None:
+        """Heading reference 0, no saturation, the flow integral emptied."""
+        self.yaw_ref_rad = 0.0
+        self.saturated = False
+        self.flow_integral = [0.0, 0.0]
 
     @property
     def hover_thrust_n(self) -> float:
@@ -82,8 +93,18 @@ class InnerLoop:
             return 0.0, 0.0
         k = self.config.lateral_hold_gain
         lim = self._max_tilt_rad
-        pitch = min(max(-k * float(ventral_flow[0]), -lim), lim)
-        roll = min(max(-k * float(ventral_flow[1]), -lim), lim)
+        fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
+        ki = self.config.lateral_hold_ki
+        if ki > 0.0:  # the integral, bounded so its own share stays within the tilt limit
+            cap = lim / ki
+            i = self.flow_integral
+            i[0] = min(max(i[0] + fu * self.dt_s, -cap), cap)
+            i[1] = min(max(i[1] + fv * self.dt_s, -cap), cap)
+            pitch = min(max(-k * fu - ki * i[0], -lim), lim)
+            roll = min(max(-k * fv - ki * i[1], -lim), lim)
+            return roll, pitch
+        pitch = min(max(-k * fu, -lim), lim)
+        roll = min(max(-k * fv, -lim), lim)
         return roll, pitch
 
     def command(self, u_mps2: float, quat, body_rates, ventral_flow=None) -> list[float]:
