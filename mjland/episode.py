@@ -251,6 +251,7 @@ class Episode:
             crash_speed_mps=run.crash_speed_mps,
             fault_reason=self.fault_reason,
             wall_time_s=wall_time_s,
+            deck_contact=getattr(self.scene, "deck_contact", None),
         )
         metrics["solver_faults"] = report.solver_faults if report is not None else None
         metrics["invalid_frames"] = self.sensor.invalid_frames

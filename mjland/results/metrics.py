@@ -17,7 +17,14 @@ Definitions (README "metrics.json"):
 - Outcomes: a touchdown faster than ``crash_speed_mps`` (relative to the deck) is ``crash``.
   After the terminal instant, ``max_clearance_after_terminal_m`` is the largest gear clearance
   and ``rebound_m`` how far it rose above the terminal clearance; ``rebounded`` flags a rebound
-  above ``REBOUND_LIMIT_M``. ``soft``: a touchdown at <= ``SOFT_TOUCHDOWN_MPS`` with no rebound.
+  above ``REBOUND_LIMIT_M``. ``soft``: a touchdown at <= ``SOFT_TOUCHDOWN_MPS`` with no rebound,
+  within ``SOFT_OFFSET_M`` of the deck's centre, tilted at most ``SOFT_TILT_TO_DECK_DEG`` from
+  the deck's normal and not tipping over on it.
+- Relative to the deck (``DECK_CONTACT_KEYS``, from the Scene at first foot-deck contact;
+  docs/at_sea.md): ``touchdown_speed_mps`` is the closing speed along the deck's normal (the
+  vertical one on the default flat deck, where every figure equals what it was before);
+  the deck's tilt, the vehicle's tilt to the deck, the lateral offset from the deck's centre
+  and a tip-over prediction beside it.
 """
 
 from __future__ import annotations
@@ -33,6 +40,23 @@ from mjland.interfaces import ControllerReport
 #: The soft-landing limits, used everywhere "soft" is said (metrics, tables, sweeps, README).
 SOFT_TOUCHDOWN_MPS = 0.1
 REBOUND_LIMIT_M = 0.1
+#: Deck-relative limits (docs/at_sea.md, both assumptions): on the deck, within the circle
+#: inscribed in the 20 m x 20 m deck 2 m in from its edge (the vehicle has no position sensor:
+#: a flow hold keeps velocity, not place); the vehicle may meet the deck tilted up to half the
+#: static tip-over angle of its gear (45 deg: feet 0.1 m from the centre of mass, 0.1 m below it).
+SOFT_OFFSET_M = 8.0
+SOFT_TILT_TO_DECK_DEG = 22.5
+
+#: The deck-relative touchdown keys (extra keys of metrics.json; None without a touchdown).
+DECK_CONTACT_KEYS = (
+    "touchdown_normal_speed_mps",
+    "touchdown_vertical_speed_mps",
+    "touchdown_lateral_speed_mps",
+    "deck_tilt_at_contact_deg",
+    "vehicle_tilt_to_deck_deg",
+    "touchdown_offset_m",
+    "tipped_on_deck",
+)
 
 #: Every key of the metrics.json contract, in order.
 METRIC_KEYS = (
@@ -134,13 +158,26 @@ def landing_outcome(outcome: str, touchdown_speed_mps: float | None, crash_speed
 
 
 def is_soft(metrics: Mapping) -> bool:
-    """A soft landing: touchdown at <= ``SOFT_TOUCHDOWN_MPS`` and no rebound (``rebounded`` False)."""
+    """A soft landing: touchdown at <= ``SOFT_TOUCHDOWN_MPS``, no rebound, and within the deck limits.
+
+    The deck-relative keys are checked where present (results written before they existed
+    keep their verdict): offset <= ``SOFT_OFFSET_M``, tilt to the deck <=
+    ``SOFT_TILT_TO_DECK_DEG``, no tip-over on the deck.
+    """
     speed = metrics.get("touchdown_speed_mps")
-    return (
+    if not (
         metrics.get("outcome") == "touchdown"
         and speed is not None
         and speed <= SOFT_TOUCHDOWN_MPS
         and metrics.get("rebounded") is False
+    ):
+        return False
+    offset = metrics.get("touchdown_offset_m")
+    tilt = metrics.get("vehicle_tilt_to_deck_deg")
+    return (
+        (offset is None or offset <= SOFT_OFFSET_M)
+        and (tilt is None or tilt <= SOFT_TILT_TO_DECK_DEG)
+        and metrics.get("tipped_on_deck") is not True
     )
 
 
@@ -212,6 +249,7 @@ def compute_metrics(
     crash_speed_mps: float,
     wall_time_s: float,
     fault_reason: str | None = None,
+    deck_contact: Mapping | None = None,
 ) -> dict:
     """The contract's metrics dict (all keys present, None where a value does not apply).
 
@@ -220,7 +258,8 @@ def compute_metrics(
     adaptation events, the control events and the steps skipped for an invalid
     measurement are counted per window; its ``extra`` keys (the schemes' ``theory_*``
     report) are added, with Theorem 1's prediction bound set beside the measurement
-    noise (RMS of measured minus true flow over the valid steps).
+    noise (RMS of measured minus true flow over the valid steps). ``deck_contact``: the
+    Scene's deck-relative touchdown figures (``DECK_CONTACT_KEYS``), None without a touchdown.
     """
     if outcome not in OUTCOMES:
         raise ValueError(f"outcome: got {outcome!r}; allowed: {', '.join(OUTCOMES)}")
@@ -275,6 +314,7 @@ def compute_metrics(
         "heave_tracking_error_max_m": float(np.max(np.abs(traj["heave_tracking_error_m"])))
         if n
         else None,
+        **{k: (deck_contact or {}).get(k) for k in DECK_CONTACT_KEYS},
     }
     m["soft"] = is_soft(m)
     if theory:

@@ -49,6 +49,13 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "sensor": ("sensor", "kind"),
     "scheme": ("run", "scheme"),
     "noise_seed": ("run", "seed"),
+    # At sea (docs/at_sea.md).
+    "sea_state": ("sea", "state"),
+    "wind_mps": ("wind", "mean_speed_mps"),
+    "wind_direction_deg": ("wind", "direction_deg"),
+    "turbulence": ("wind", "turbulence"),
+    "motor_tau_s": ("motors", "time_constant_s"),
+    "imu": ("imu", "enabled"),
 }
 
 DEFAULT_VARY: dict[str, Any] = {
