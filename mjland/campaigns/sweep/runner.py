@@ -77,6 +77,8 @@ def sweep_fingerprint(spec: SweepSpec) -> str:
     what = {"seed": spec.seed, "base": spec.base, "vary": spec.vary}
     if spec.cross:  # (absent without [cross]: the sweeps before crossing keep their fingerprint)
         what["cross"] = spec.cross
+    if spec.conditions:
+        what["conditions"] = spec.conditions
     text = json.dumps(what, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -170,6 +172,9 @@ def _check_same_sweep(out: Path, spec: SweepSpec, found: dict[int, dict]) -> Non
     if spec.cross:
         desc["cross"] = spec.cross
         keys += ("cross",)
+    if spec.conditions:
+        desc["conditions"] = spec.conditions
+        keys += ("conditions",)
     f = out / SPEC_FILE
     fingerprint = sweep_fingerprint(spec)
     strangers = [i for i, data in sorted(found.items()) if not _belongs(spec, fingerprint, data)]
@@ -398,6 +403,10 @@ def _run(spec: SweepSpec, out: Path, backend: str, workers: int, ray_address: st
         from mjland.campaigns.sweep.summary import write_summary
 
         write_summary(rows, out, by=tuple(spec.cross) or ("scheme",))
+        if "scheme" in spec.cross and "condition" in spec.cross:
+            from mjland.campaigns.sweep.matrix import write_matrix
+
+            write_matrix(rows, out, list(spec.cross["scheme"]), list(spec.cross["condition"]))
     return rows
 
 

@@ -36,6 +36,17 @@ values it shares with the other combinations) and the crossed values; its draws 
 summary has one row per combination (``mjland.campaigns.sweep.summary``). Without
 ``[cross]`` nothing changes: ``id = draw`` and the rows have no ``draw`` key.
 
+Conditions: the variable ``condition`` takes names of whole sets of overrides, the shipped
+ones (``mjland.campaigns.sweep.conditions``: the at-sea ladder) or the file's own::
+
+    [cross]
+    condition = ["calm", "ss4_wind5", "gusty"]
+
+    [conditions.gusty]          # any config sections/keys, as under [base]
+    wind = { gust_speed_mps = 6.0 }
+
+A landing's overrides are its base, then its condition's, then its other values.
+
 Every distribution is checked over its whole range before any landing: each
 combination of the ends of the ranges (and of every choice) must make a configuration
 that mjland accepts. Every numeric field's allowed values form an interval, so the
@@ -72,6 +83,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "turbulence": ("wind", "turbulence"),
     "motor_tau_s": ("motors", "time_constant_s"),
     "imu": ("imu", "enabled"),
+    # A named set of overrides (mjland.campaigns.sweep.conditions, or the file's [conditions.NAME]).
+    "condition": ("condition", "name"),
 }
 
 DEFAULT_VARY: dict[str, Any] = {
@@ -161,6 +174,8 @@ class SweepSpec:
     vary: dict = field(default_factory=lambda: dict(DEFAULT_VARY))
     #: Crossed variables: name -> list of values; every draw flies every combination.
     cross: dict = field(default_factory=dict)
+    #: The file's own named conditions (beside the shipped ones): name -> overrides.
+    conditions: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
@@ -180,12 +195,40 @@ class SweepSpec:
                 raise SweepError(f"cross.{name}: expected a non-empty list of values, got {values!r}")
             if len(_ends({"choice": values})) != len(values):
                 raise SweepError(f"cross.{name}: a value is listed twice in {values!r}")
+        self._check_conditions()
         Config().with_overrides(self.base)  # refuse unknown base keys now, not per landing
         for values in self.corners():  # and any value, over each whole range, that no landing takes
             try:
                 Config().with_overrides(self.overrides_for(values))
             except ConfigError as exc:
                 raise self.refusal(values, exc) from None
+
+    @property
+    def all_conditions(self) -> dict:
+        """Every condition a landing may name: the shipped ones, then the file's."""
+        from mjland.campaigns.sweep.conditions import CONDITIONS
+
+        return CONDITIONS | self.conditions
+
+    def _check_conditions(self) -> None:
+        known = self.all_conditions
+        for name, over in self.conditions.items():
+            if not isinstance(over, dict):
+                raise SweepError(f"conditions.{name}: expected a table of config sections, got {over!r}")
+            try:
+                Config().with_overrides(over)
+            except ConfigError as exc:
+                raise SweepError(f"conditions.{name}: {exc}") from None
+        spec = self.cross.get("condition", self.vary.get("condition"))
+        if spec is None:
+            return
+        for value in spec if isinstance(spec, list) else _ends(spec):
+            if not isinstance(value, str) or value not in known:
+                where = "cross" if "condition" in self.cross else "vary"
+                raise SweepError(
+                    f"{where}.condition: {value!r} is no condition; allowed: {', '.join(known)} "
+                    "(or a [conditions.NAME] table of the file)"
+                )
 
     def corners(self, max_count: int = MAX_CORNERS) -> list[dict]:
         """The drawn values to try before any landing: every combination of the ranges' ends.
@@ -242,7 +285,11 @@ class SweepSpec:
     def overrides_for(self, values: dict) -> dict:
         """Config overrides for drawn ``values`` (keyed by variable name): base, then the values."""
         over = {s: dict(v) for s, v in self.base.items()}
+        if "condition" in values:
+            over = merge_overrides(over, self.all_conditions[values["condition"]])
         for name, value in values.items():
+            if name == "condition":
+                continue
             section, key = VARIABLES[name]
             over.setdefault(section, {})[key] = value
         return over
@@ -251,9 +298,11 @@ class SweepSpec:
 def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | None = None) -> SweepSpec:
     """Read a sweep file (or use the defaults); ``n``/``seed`` from the CLI take precedence."""
     data = read_toml(path, SweepError) if path is not None else {}
-    unknown = set(data) - {"sweep", "base", "vary", "cross"}
+    unknown = set(data) - {"sweep", "base", "vary", "cross", "conditions"}
     if unknown:
-        raise SweepError(f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary, cross")
+        raise SweepError(
+            f"{sorted(unknown)[0]}: unknown section; allowed: sweep, base, vary, cross, conditions"
+        )
     head = data.get("sweep", {})
     bad = set(head) - {"n", "seed", "preset"}
     if bad:
@@ -272,4 +321,5 @@ def load_sweep(path: str | Path | None, *, n: int | None = None, seed: int | Non
         base=base,
         vary=data.get("vary", dict(DEFAULT_VARY)),
         cross=data.get("cross", {}),
+        conditions=data.get("conditions", {}),
     )

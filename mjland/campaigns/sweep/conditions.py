@@ -1,0 +1,59 @@
+"""Named conditions for sweeps: a sweep's ``condition`` variable sets a whole world at once (pure).
+
+A condition is a set of config overrides (``{section: {key: value}}``) with a name; a
+sweep crosses (or draws) ``condition`` like any other variable, and the landing's
+overrides are its base, then the condition's, then the other drawn values. A sweep file
+may add its own under ``[conditions.NAME]`` (or replace a shipped one of the same name).
+
+The shipped ladder ``AT_SEA_LADDER`` goes from the paper's calm world to sea state 5 in
+a 10 m/s wind (docs/at_sea.md; each part's model and numbers are there):
+
+- ``calm``: the paper's scenario (heaving deck, no wind, exact IMU, instant rotors);
+- ``imu_lag``: the vehicle's own imperfections alone: MPU-6000 IMU noise (the inner loop on
+  its Mahony estimate) and 30 ms rotor lag, on the paper's deck;
+- ``ss3_wind3``: sea state 3, 3 m/s mean wind with the Dryden intensities of that mean
+  (``turbulence = "mean"``), IMU noise and lag;
+- ``ss4_wind5``: sea state 4, 5 m/s with the mean's turbulence, IMU noise and lag;
+- ``ss4_wind5_moderate``: the same with MIL-HDBK-1797's moderate turbulence (W20 = 30 kt:
+  sigma_u 3 m/s): issue 17's target condition;
+- ``ss5_wind10``: sea state 5, 10 m/s with moderate turbulence, IMU noise and lag.
+
+Every windy condition flies the vehicle's lateral hold with an integral and a 30 deg tilt
+limit (``AT_SEA_VEHICLE``): the default proportional hold limited to 10 deg cannot hold
+station in a steady wind (docs/at_sea.md, "Wiring"); the outer controllers (ETAC and the
+others) keep their default configuration. Camera imperfections have no slot filled yet
+(the ``[camera]`` section is another branch's): when it lands, add it to the windy ones.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: The vehicle's inner-loop settings in wind (not the outer controller's).
+AT_SEA_VEHICLE: dict[str, Any] = {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0}
+_IMPERFECT: dict[str, dict[str, Any]] = {"imu": {"enabled": True}, "motors": {"time_constant_s": 0.03}}
+
+
+def _windy(sea_state: int, wind_mps: float, turbulence: str) -> dict[str, dict[str, Any]]:
+    return {
+        "sea": {"state": sea_state},
+        "wind": {"mean_speed_mps": wind_mps, "turbulence": turbulence},
+        "vehicle": dict(AT_SEA_VEHICLE),
+        **{k: dict(v) for k, v in _IMPERFECT.items()},
+        # "camera": {...}  <- camera imperfections, once the [camera] section exists
+    }
+
+
+AT_SEA_LADDER: dict[str, dict[str, dict[str, Any]]] = {
+    "calm": {},
+    "imu_lag": {k: dict(v) for k, v in _IMPERFECT.items()},
+    "ss3_wind3": _windy(3, 3.0, "mean"),
+    "ss4_wind5": _windy(4, 5.0, "mean"),
+    "ss4_wind5_moderate": _windy(4, 5.0, "moderate"),
+    "ss5_wind10": _windy(5, 10.0, "moderate"),
+}
+
+#: Every shipped condition by name.
+CONDITIONS: dict[str, dict[str, dict[str, Any]]] = dict(AT_SEA_LADDER)
+
+__all__ = ["AT_SEA_LADDER", "AT_SEA_VEHICLE", "CONDITIONS"]
