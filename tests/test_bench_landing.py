@@ -13,9 +13,12 @@ def test_a_cold_synthetic_child_landing_reports_its_times():
 
 
 def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
-    walls = iter([2.0, 0.5, 0.25, 0.2, 1.0, 0.1])  # vision first, then five synthetic
+    # Vision first, then five synthetic; then the same at sea (every disturbance on).
+    walls = iter([2.0, 0.5, 0.25, 0.2, 1.0, 0.1, 4.0, 1.0, 0.5, 0.4, 2.0, 0.2])
+    seen = []
 
-    def fake(sensor, record):
+    def fake(sensor, record, overrides=None):
+        seen.append(overrides or {})
         return {"sim_time_s": 10.0, "wall_time_s": next(walls), "outcome": "touchdown",
                 "touchdown_speed_mps": 0.03, "recording_mb": 1.0 if record else None,
                 "peak_memory_mb": 100.0}
@@ -26,5 +29,7 @@ def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
     assert out["rtf_synthetic"] == 40.0  # median of 20, 40, 50, 10, 100
     assert (out["rtf_synthetic_min"], out["rtf_synthetic_max"], out["rtf_synthetic_runs"]) == (10.0, 100.0, 5)
     assert out["synthetic_runs_identical"]
+    assert out["rtf_vision_at_sea"] == 2.5 and out["rtf_synthetic_at_sea"] == 20.0
+    assert seen[:6] == [{}] * 6 and all(o["sea"]["state"] == 4 and o["imu"]["enabled"] for o in seen[6:])
     with pytest.raises(ValueError, match="synthetic_repeats"):
         landing.bench_landing(synthetic_repeats=0)

@@ -4,7 +4,9 @@ Each landing runs in a fresh subprocess so its peak resident memory is its own
 (``ru_maxrss`` of the child) and nothing warmed up by another run is shared.
 The synthetic landing takes a third of a second and this machine is shared, so
 its real-time factor is the median of five such cold landings (their spread is
-reported beside it); the vision landing (~6 s) runs once.
+reported beside it); the vision landing (~6 s) runs once. The ``*_at_sea`` figures fly the
+same landings with every at-sea disturbance on (``_at_sea_bench``: issue 17's target condition,
+sea state 4, 5 m/s wind with moderate turbulence, IMU noise, 30 ms rotor lag; docs/at_sea.md).
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ import mjland
 from mjland.config import Config
 from mjland.landing import land
 sensor, record, out = sys.argv[1], sys.argv[2] == "1", sys.argv[3]
-cfg = Config().with_overrides({"sensor": {"kind": sensor}})  # the default landing, no preset
+extra = json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}
+cfg = Config().with_overrides({"sensor": {"kind": sensor}, **extra})  # the default landing, no preset
 r = land(cfg, out_dir=out, record=record)
 m = r.metrics
 print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"],
@@ -31,13 +34,21 @@ print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"]
 """
 
 
-def cold_landing(sensor: str, record: bool) -> dict:
-    """One default landing in a fresh process: its times, outcome, recording size and peak memory."""
+def _at_sea_bench() -> dict:
+    """The overrides of the at-sea ladder's target condition."""
+    from mjland.campaigns.sweep.conditions import CONDITIONS
+
+    return CONDITIONS["ss4_wind5_moderate"]
+
+
+def cold_landing(sensor: str, record: bool, overrides: dict | None = None) -> dict:
+    """One default landing (plus ``overrides``) in a fresh process: times, outcome, recording, memory."""
     with tempfile.TemporaryDirectory(prefix="mjland-bench-") as tmp:
         out = Path(tmp) / "run"
         before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         proc = subprocess.run(
-            [sys.executable, "-c", _CHILD, sensor, "1" if record else "0", str(out)],
+            [sys.executable, "-c", _CHILD, sensor, "1" if record else "0", str(out),
+             json.dumps(overrides or {})],
             capture_output=True, text=True, check=True,
         )
         peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -57,6 +68,10 @@ def bench_landing(quick: bool = False, synthetic_repeats: int | None = None) -> 
     vis = cold_landing("vision", record=True)  # first, so RUSAGE_CHILDREN's maximum is its own
     syn = [cold_landing("synthetic", record=False) for _ in range(repeats)]
     rtf = [r["sim_time_s"] / r["wall_time_s"] for r in syn]
+    sea = _at_sea_bench()
+    vis_sea = cold_landing("vision", record=False, overrides=sea)
+    syn_sea = [cold_landing("synthetic", record=False, overrides=sea) for _ in range(repeats)]
+    rtf_sea = [r["sim_time_s"] / r["wall_time_s"] for r in syn_sea]
     return {
         "rtf_synthetic": statistics.median(rtf),
         "rtf_synthetic_min": min(rtf),
@@ -71,4 +86,9 @@ def bench_landing(quick: bool = False, synthetic_repeats: int | None = None) -> 
         "vision_touchdown_speed_mps": vis["touchdown_speed_mps"],
         "vision_recording_mb": vis["recording_mb"],
         "vision_peak_memory_mb": vis["peak_memory_mb"],
+        # Every at-sea disturbance on (targets: rtf_synthetic >= 40, rtf_vision >= 2).
+        "rtf_synthetic_at_sea": statistics.median(rtf_sea),
+        "rtf_vision_at_sea": vis_sea["sim_time_s"] / vis_sea["wall_time_s"],
+        "synthetic_at_sea_outcome": syn_sea[-1]["outcome"],
+        "vision_at_sea_outcome": vis_sea["outcome"],
     }
