@@ -1,0 +1,77 @@
+"""Named conditions in sweeps and the scheme x condition success-rate matrix."""
+
+import pytest
+
+from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, AT_SEA_VEHICLE
+from mjland.campaigns.sweep.matrix import success_matrix, write_matrix
+from mjland.campaigns.sweep.runner import run_sweep, sweep_fingerprint
+from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
+from mjland.config import Config
+
+VARY = {"deck_seed": {"integers": [0, 1000]}}
+
+
+def test_every_shipped_condition_is_a_valid_configuration_and_calm_is_the_paper():
+    assert AT_SEA_LADDER["calm"] == {}
+    for name, over in AT_SEA_LADDER.items():
+        cfg = Config().with_overrides(over)
+        if cfg.wind.enabled:  # every windy condition flies the integral lateral hold
+            assert cfg.vehicle.lateral_hold_ki == AT_SEA_VEHICLE["lateral_hold_ki"], name
+    top = Config().with_overrides(AT_SEA_LADDER["ss5_wind10"])
+    assert (top.sea.state, top.wind.mean_speed_mps, top.imu.enabled) == (5, 10.0, True)
+    assert top.motors.time_constant_s == 0.03 and top.wind.turbulence == "moderate"
+
+
+def test_a_condition_applies_its_overrides_before_the_drawn_values():
+    spec = SweepSpec(n=2, seed=1, base={"run": {"scheme": "etc"}},
+                     vary=VARY | {"wind_direction_deg": 45.0},
+                     cross={"condition": ["calm", "ss4_wind5"]})  # fmt: skip
+    calm, sea = spec.overrides(0), spec.overrides(1)
+    assert "sea" not in calm and calm["run"]["scheme"] == "etc"
+    assert sea["sea"]["state"] == 4 and sea["wind"]["mean_speed_mps"] == 5.0
+    assert sea["wind"]["direction_deg"] == 45.0  # a drawn value on top of the condition's
+    assert sea["platform"]["seed"] == calm["platform"]["seed"]  # the same draw
+
+
+def test_a_files_own_condition_and_bad_names(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text('[sweep]\nn = 1\n[cross]\ncondition = ["calm", "gusty"]\n'
+                 '[conditions.gusty]\nwind = { gust_speed_mps = 6.0 }\n')  # fmt: skip
+    spec = load_sweep(p)
+    assert spec.overrides(1)["wind"]["gust_speed_mps"] == 6.0
+    assert sweep_fingerprint(spec) != sweep_fingerprint(SweepSpec(n=1, vary=spec.vary, cross=spec.cross,
+                                                                  conditions={"gusty": {}}))  # fmt: skip
+    with pytest.raises(SweepError, match="cross.condition: 'storm' is no condition"):
+        SweepSpec(n=1, cross={"condition": ["storm"]})
+    with pytest.raises(SweepError, match="conditions.bad: wind.mean_speed_mps"):
+        SweepSpec(n=1, conditions={"bad": {"wind": {"mean_speed_mps": 99.0}}})
+
+
+def _row(scheme, cond, outcome="touchdown", speed=0.05, **kw):
+    return {"scheme": scheme, "condition": cond, "sensor": "synthetic", "outcome": outcome,
+            "touchdown_speed_mps": speed, "rebounded": False, **kw}  # fmt: skip
+
+
+def test_the_matrix_counts_soft_landings_per_cell_with_the_wilson_interval(tmp_path):
+    rows = ([_row("etac", "calm")] * 9 + [_row("etac", "calm", speed=0.3)]
+            + [_row("etac", "ss5_wind10", touchdown_offset_m=9.0)] * 2
+            + [_row("etac", "ss5_wind10", outcome="fault", fault_reason="sensor lost")]
+            + [_row("pi", "calm")] * 3)  # fmt: skip
+    m = success_matrix(rows, ["etac", "pi"], ["calm", "ss5_wind10"])["synthetic"]
+    cell = m[("etac", "calm")]
+    assert (cell["n"], cell["soft"], cell["rate"]) == (10, 9, 0.9)
+    assert cell["ci95"][0] == pytest.approx(0.596, abs=1e-3) and cell["failures"] == {"hard": 1}
+    assert m[("etac", "ss5_wind10")]["failures"] == {"off centre": 2, "sensor lost": 1}
+    assert m[("pi", "ss5_wind10")]["n"] == 0
+    write_matrix(rows, tmp_path, ["etac", "pi"], ["calm", "ss5_wind10"])
+    text = (tmp_path / "matrix.md").read_text()
+    assert "9/10, 90% (60-98)" in text and (tmp_path / "matrix.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_a_crossed_condition_sweep_writes_the_matrix(tmp_path):
+    spec = SweepSpec(n=1, seed=3, base={"run": {"h0_m": 1.5, "v0_mps": 0.0}}, vary=VARY,
+                     cross={"condition": ["calm", "imu_lag"], "scheme": ["etac", "pi"]})  # fmt: skip
+    rows = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert len(rows) == 4 and {r["condition"] for r in rows} == {"calm", "imu_lag"}
+    assert "| etac |" in (tmp_path / "out" / "matrix.md").read_text()
