@@ -288,6 +288,7 @@ class Scene(SceneTruth):
         """Recompute derived quantities (and the rotor rays) after the state was edited by hand."""
         self._check_open()
         m, d = self.model, self.data
+        self._plane_cache = None
         mujoco.mj_forward(m, d)  # poses for the rays
         self._on_substep(m, d)  # gains and servo set-point at this state
         mujoco.mj_forward(m, d)  # forces and accelerations with them
@@ -334,9 +335,7 @@ class Scene(SceneTruth):
         self._ctrl[self._rotor_ctrl] = thrusts
         t = d.time
         if self._ref[0] != t:  # time changed outside step(): re-evaluate the profile
-            self._ref = (t, *self.profile.state(t))
-            if self._tilt is not None:
-                self._tilt_ref = self.profile.tilt_state(t)
+            self._set_reference(t)
         m = self.model
         step1, step2, hook = mujoco.mj_step1, mujoco.mj_step2, self._on_substep
         for _ in range(self.n_substeps):
@@ -348,10 +347,8 @@ class Scene(SceneTruth):
         mujoco.mj_kinematics(m, d)
         mujoco.mj_camlight(m, d)
         t = d.time
-        ref = (t, *self.profile.state(t))
-        self._ref = ref
-        if self._tilt is not None:
-            self._tilt_ref = self.profile.tilt_state(t)
+        ref = self._set_reference(t)
+        self._plane_cache = None
         if imu is not None:
             imu.sample(self._gyro_view.tolist(), self._accel_view.tolist())
         err = abs(self._deck_xpos[2] - ref[1])
@@ -359,6 +356,16 @@ class Scene(SceneTruth):
             self._max_track_err = err
         if self._outcome is None:
             self._outcome = self._check_end()
+
+    def _set_reference(self, t: float) -> tuple:
+        """The deck profile's (t, z, v, a) at ``t`` (and the tilt's, at sea: one evaluation)."""
+        if self._tilt is None:
+            self._ref = (t, *self.profile.state(t))
+        else:
+            fs = self.profile.full_state(t)
+            self._ref = (t, fs[0], fs[1], fs[2])
+            self._tilt_ref = tuple(fs[3:])
+        return self._ref
 
     def _on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """Between mj_step1 and mj_step2: ground effect per rotor, deck servo set-point, first contact."""

@@ -52,6 +52,7 @@ class KinematicTruth:
     _deck_site_xmat: np.ndarray
     _tilt: Any = None  # a DeckTiltServos where a sea state rolls and pitches the deck (Scene)
     _imu: Any = None  # an at-sea ImuChain where [imu] is on (Scene): the readings it reports
+    _plane_cache: tuple | None = None  # _tilted_height of the present state (tilting decks only)
 
     def bind_truth(self, need: Callable[[Any, str], int]) -> None:
         """Look up the named bodies, joints, site and sensors (``need(kind, name)`` raises if absent)."""
@@ -176,7 +177,14 @@ class KinematicTruth:
         return wy * rz - wz * ry, wz * rx - wx * rz, vh + wx * ry - wy * rx
 
     def _tilted_height(self) -> tuple[float, float, tuple[float, float, float]]:
-        """(h, hdot, camera velocity relative to the deck point below it) over a tilted deck."""
+        """(h, hdot, camera velocity relative to the deck point below it) over a tilted deck.
+
+        Kept until the state changes (the Scene empties ``_plane_cache`` after each step and
+        on ``forward``): the loop reads several of these getters per control step.
+        """
+        cache = self._plane_cache
+        if cache is not None:
+            return cache
         c, s = self._quad_xpos.tolist(), self._deck_xpos.tolist()
         nx, ny, nz = self.deck_normal
         dx, dy, dz = c[0] - s[0], c[1] - s[1], c[2] - s[2]
@@ -190,7 +198,8 @@ class KinematicTruth:
         vh = float(self._qvel[self._heave_dof])
         num_dot = vx * nx + vy * ny + (vz - vh) * nz + dx * ndx + dy * ndy + dz * ndz
         hdot = (num_dot - h * ndz) / nz
-        return h, hdot, rel
+        self._plane_cache = (h, hdot, rel)
+        return self._plane_cache
 
     @property
     def height_m(self) -> float:
