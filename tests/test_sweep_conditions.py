@@ -75,3 +75,9 @@ def test_a_crossed_condition_sweep_writes_the_matrix(tmp_path):
     rows = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
     assert len(rows) == 4 and {r["condition"] for r in rows} == {"calm", "imu_lag"}
     assert "| etac |" in (tmp_path / "out" / "matrix.md").read_text()
+
+
+def test_the_conditions_and_the_inner_loop_import_neither_mujoco_nor_rerun():
+    from purity import heavy_imports
+
+    assert heavy_imports("mjland.campaigns.sweep.conditions", "mjland.sim.vehicle") == []
