@@ -99,6 +99,20 @@ def test_motor_lag_step_response_in_the_scene_has_the_configured_time_constant(t
     assert np.allclose(instant.data.actuator_force[instant._rotor_act], instant.thrust_commands_n)
 
 
+def test_the_inner_loop_inverting_the_nominal_lag_reaches_each_desired_thrust_in_one_period():
+    """Rotors lagged 30 ms, the inner loop inverting it: thrust m (g + u) / 4 at each step's end."""
+    vehicle = {"motor_time_constant_s": 0.03, "lateral_hold": False}
+    s = _scene(QUIET | {"motors": {"time_constant_s": 0.03}, "vehicle": vehicle})
+    rotors = s._rotor_act
+    p = s.vehicle_params
+    for u in (2.0, 2.0, -1.0, 0.5):
+        s.step(u)
+        want = p.mass_kg * (p.gravity_mps2 + u) / 4
+        act = s.data.act[s.model.actuator_actadr[rotors]]
+        assert np.allclose(act, want, rtol=1e-6)  # (the level attitude's PD torques are ~1e-9 N)
+        assert np.allclose(s.inner_loop.motor_model, act, rtol=1e-9)  # its model is the motors' state
+
+
 def test_imu_on_corrupts_the_readings_and_flies_on_an_estimate_not_the_model():
     """Readings carry MPU-6000 white noise; the inner loop flies on an estimate; the model is unchanged."""
     s = _scene({"imu": {"enabled": True}})

@@ -134,6 +134,9 @@ class VehicleConfig:
     # Tilt (rad) per unit integrated ventral flow: 0 (off) by default; at sea the integral holds
     # the vehicle against a steady wind the proportional term alone drifts in (docs/at_sea.md).
     lateral_hold_ki: float = 0.0
+    # The rotors' nominal time constant the inner loop inverts (s): 0 (off) by default, the
+    # paper's instant rotors; at sea, where [motors] lags them (mjland/sim/vehicle.py).
+    motor_time_constant_s: float = 0.0
     lateral_hold: bool = True
     tipover_deg: float = 60.0
     max_tilt_deg: float = 10.0
@@ -144,6 +147,7 @@ class VehicleConfig:
                       ("lateral_hold_gain", 10.0), ("lateral_hold_ki", 10.0)):  # fmt: skip
             check_nonneg("vehicle", n, getattr(self, n), hi)
         check_bool("vehicle", "lateral_hold", self.lateral_hold)
+        check_in_range("vehicle", "motor_time_constant_s", self.motor_time_constant_s, 0.0, 0.5)
         check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
         check_in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
 

@@ -14,6 +14,12 @@ like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds
 integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
 (docs/at_sea.md); 0 (the default) is the loop as it always was.
+
+Motor lag compensation (``motor_time_constant_s`` > 0, off by default): the loop models its
+rotors as first-order lags of that nominal time constant and commands each one the input
+that brings its modelled thrust to the desired thrust by the end of the control period
+(the exact inverse of the lag over one period, clipped to the motor's range), the usual
+inversion of known actuator dynamics; it never reads the motors' true state.
 """
 
 from __future__ import annotations
@@ -75,12 +81,16 @@ class InnerLoop:
         self.yaw_ref_rad = 0.0
         self.saturated = False
         self.flow_integral = [0.0, 0.0]  # int fu dt, int fv dt (lateral_hold_ki > 0 only)
+        tau = config.motor_time_constant_s
+        self._lag_keep = math.exp(-self.dt_s / tau) if tau > 0.0 else None  # e^(-dt/tau)
+        self.motor_model = [self.hover_thrust_n] * 4  # the modelled rotor thrusts (N)
 
     def reset(self) -> None:
         """Heading reference 0, no saturation, the flow integral emptied."""
         self.yaw_ref_rad = 0.0
         self.saturated = False
         self.flow_integral = [0.0, 0.0]
+        self.motor_model = [self.hover_thrust_n] * 4
 
     @property
     def hover_thrust_n(self) -> float:
@@ -134,4 +144,11 @@ class InnerLoop:
                 saturated = True
             out.append(t)
         self.saturated = saturated
+        keep = self._lag_keep
+        if keep is not None:  # invert the modelled lag over one period
+            model = self.motor_model
+            for i, (t, a) in enumerate(zip(out, model, strict=True)):
+                c = min(max(a + (t - a) / (1.0 - keep), 0.0), t_max)
+                out[i] = c
+                model[i] = c + (a - c) * keep
         return out

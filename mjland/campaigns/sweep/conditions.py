@@ -20,8 +20,10 @@ a 10 m/s wind (docs/at_sea.md; each part's model and numbers are there):
 
 Every windy condition flies the vehicle's lateral hold with an integral and a 30 deg tilt
 limit (``AT_SEA_VEHICLE``): the default proportional hold limited to 10 deg cannot hold
-station in a steady wind (docs/at_sea.md, "Wiring"); the outer controllers (ETAC and the
-others) keep their default configuration. Camera imperfections have no slot filled yet
+station in a steady wind; and every lagged one has the inner loop invert its rotors'
+nominal 30 ms lag (``vehicle.motor_time_constant_s``): without it the lag alone breaks the
+terminal phase of ETAC and TTAC (docs/at_sea.md, 8.3 and 8.6). The outer controllers (ETAC
+and the others) keep their default configuration. Camera imperfections have no slot filled yet
 (the ``[camera]`` section is another branch's): when it lands, add it to the windy ones.
 """
 
@@ -31,22 +33,29 @@ from typing import Any
 
 #: The vehicle's inner-loop settings in wind (not the outer controller's).
 AT_SEA_VEHICLE: dict[str, Any] = {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0}
-_IMPERFECT: dict[str, dict[str, Any]] = {"imu": {"enabled": True}, "motors": {"time_constant_s": 0.03}}
+MOTOR_LAG_S = 0.03
+
+
+def _imperfect() -> dict[str, dict[str, Any]]:
+    """IMU noise and rotor lag, with the inner loop inverting its rotors' nominal lag."""
+    return {"imu": {"enabled": True}, "motors": {"time_constant_s": MOTOR_LAG_S},
+            "vehicle": {"motor_time_constant_s": MOTOR_LAG_S}}  # fmt: skip
 
 
 def _windy(sea_state: int, wind_mps: float, turbulence: str) -> dict[str, dict[str, Any]]:
+    out = _imperfect()
+    out["vehicle"].update(AT_SEA_VEHICLE)
     return {
         "sea": {"state": sea_state},
         "wind": {"mean_speed_mps": wind_mps, "turbulence": turbulence},
-        "vehicle": dict(AT_SEA_VEHICLE),
-        **{k: dict(v) for k, v in _IMPERFECT.items()},
+        **out,
         # "camera": {...}  <- camera imperfections, once the [camera] section exists
     }
 
 
 AT_SEA_LADDER: dict[str, dict[str, dict[str, Any]]] = {
     "calm": {},
-    "imu_lag": {k: dict(v) for k, v in _IMPERFECT.items()},
+    "imu_lag": _imperfect(),
     "ss3_wind3": _windy(3, 3.0, "mean"),
     "ss4_wind5": _windy(4, 5.0, "mean"),
     "ss4_wind5_moderate": _windy(4, 5.0, "moderate"),
