@@ -164,7 +164,7 @@ class KinematicTruth:
     def _deck_omega(self) -> tuple[float, float, float]:
         """The deck's angular velocity (world): pitch rate about y, roll rate about the pitched x axis."""
         q, v = self.data.qpos, self._qvel
-        (pa, _), (pv, rv) = self._tilt.qpos_adr, self._tilt.dof_adr  # type: ignore[union-attr]
+        (pa, _), (pv, rv) = self._tilt.qpos_adr, self._tilt.dof_adr
         p, pd, rd = float(q[pa]), float(v[pv]), float(v[rv])
         return rd * math.cos(p), pd, -rd * math.sin(p)
 
