@@ -216,7 +216,7 @@ def test_a_vision_landing_at_sea_state_4_in_wind():
         "run": {"seed": 1001}, "sensor": {"kind": "vision"}, "sea": {"state": 4},
         "wind": {"mean_speed_mps": 5.0, "direction_deg": 30.0, "turbulence": "light"},
         "imu": {"enabled": True}, "motors": {"time_constant_s": 0.03},
-        "vehicle": {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0},
+        "vehicle": {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0, "motor_time_constant_s": 0.03},
     })  # fmt: skip
     m = land(cfg, record=False).metrics
     assert m["outcome"] == "touchdown", m["fault_reason"]
