@@ -7,7 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from mjland.results.metrics import REBOUND_LIMIT_M, SOFT_TOUCHDOWN_MPS, is_soft
+from mjland.results.metrics import (
+    REBOUND_LIMIT_M,
+    SOFT_OFFSET_M,
+    SOFT_TILT_TO_DECK_DEG,
+    SOFT_TOUCHDOWN_MPS,
+    is_soft,
+)
 from mjland.results.rundir import write_atomic
 
 
@@ -133,7 +139,9 @@ def summary_markdown(summary: dict, by: tuple[str, ...] = ("scheme",)) -> str:
         "# Sweep summary",
         "",
         f"Soft touchdown: outcome touchdown at <= {SOFT_TOUCHDOWN_MPS} m/s relative to the deck, with no "
-        f"rebound (a climb of more than {REBOUND_LIMIT_M} m after the terminal instant). RMSE: true flow "
+        f"rebound (a climb of more than {REBOUND_LIMIT_M} m after the terminal instant), within "
+        f"{SOFT_OFFSET_M:g} m of the deck's centre and {SOFT_TILT_TO_DECK_DEG:g} deg of its normal, no "
+        "tip-over (where the deck-relative keys exist: mjland/results/metrics.py). RMSE: true flow "
         "vs x_ref over the last 4 s before the terminal instant; events avoided: start to terminal instant.",
         "",
     ]
