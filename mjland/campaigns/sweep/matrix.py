@@ -27,7 +27,7 @@ def _why_not_soft(row: dict) -> str:
     if speed is not None and speed > SOFT_TOUCHDOWN_MPS:
         return "hard"
     if row.get("tipped_on_deck"):
-        return "tip-over"
+        return "tips on deck"
     offset = row.get("touchdown_offset_m")
     if offset is not None and offset > SOFT_OFFSET_M:
         return "off centre"
