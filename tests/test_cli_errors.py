@@ -38,6 +38,8 @@ def bad_toml(tmp_path):
         (["land", "--set", "wind.turbulence='gale'"], "wind.turbulence"),
         (["land", "--set", "imu.noise_scale=1000"], "imu.noise_scale"),
         (["land", "--set", "motors.time_constant_s=2"], "motors.time_constant_s"),
+        (["land", "--sensor", "vision", "--set", "camera.drop_probability=0.95"], "camera.drop_probability"),
+        (["land", "--set", "camera.latency_s=1.0"], "camera.latency_s"),
         (["bench", "gpu"], "gpu"),
         (["replay", "{missing}"], "replay"),
         (["replay", "{a_file}"], "replay"),

@@ -19,6 +19,7 @@ from mjland.config.sections import (
     V0_MAX_MPS,
     X_REF_MIN,
     BaselinesConfig,
+    CameraConfig,
     Config,
     ExperimentalConfig,
     FailsafeConfig,
@@ -43,6 +44,7 @@ from mjland.config.sections import (
 
 __all__ = [
     "BaselinesConfig",
+    "CameraConfig",
     "Config",
     "ConfigError",
     "ExperimentalConfig",

@@ -22,6 +22,9 @@ TEXTURES = (*TEXTURE_FAMILIES, "file")
 FLOW_METHODS = ("lk_keyframe", "lk_pair", "dis_keyframe", "ecc_keyframe")
 #: How the vision estimator makes x from the log-height track (``mjland.vision.estimators``).
 FLOW_ESTIMATORS = ("inertial", "image")
+#: Where the vision estimator's deck normal comes from: world down by the attitude estimate (a
+#: level deck), or the plane-induced homography of the images (``mjland.vision.deck_normal``).
+DECK_NORMALS = ("gravity", "homography")
 #: Which columns of the Koopman model the adaptation law corrects (``mjland.koopman.adaptation``).
 STRUCTURES = ("input_affine", "full", "paper_law", "constant_trend", "constant_scaled")
 #: Sea states of ``[sea] state``: 0 none (the [platform] heave), 2-5 the WMO code (``mjland.sim.sea``).
@@ -35,6 +38,7 @@ __all__ = [
     "BASELINE_SCHEMES",
     "BASELINE_SUMMARIES",
     "PAPER_SCHEMES",
+    "DECK_NORMALS",
     "FLOW_ESTIMATORS",
     "FLOW_METHODS",
     "INPUT_COSTS",
