@@ -24,7 +24,8 @@ station in a steady wind; and every lagged one has the inner loop invert its rot
 nominal 30 ms lag (``vehicle.motor_time_constant_s``): without it the lag alone breaks the
 terminal phase of ETAC and TTAC (docs/at_sea.md, 8.3 and 8.6). The outer controllers (ETAC
 and the others) keep their default configuration. Camera imperfections have no slot filled yet
-(the ``[camera]`` section is another branch's): when it lands, add it to the windy ones.
+(the ``[camera]`` section came from main after the ladder was flown): add its keys to the
+windy ones to include it.
 """
 
 from __future__ import annotations
