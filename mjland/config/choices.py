@@ -27,6 +27,10 @@ FLOW_ESTIMATORS = ("inertial", "image")
 DECK_NORMALS = ("gravity", "homography")
 #: Which columns of the Koopman model the adaptation law corrects (``mjland.koopman.adaptation``).
 STRUCTURES = ("input_affine", "full", "paper_law", "constant_trend", "constant_scaled")
+#: Sea states of ``[sea] state``: 0 none (the [platform] heave), 2-5 the WMO code (``mjland.sim.sea``).
+SEA_STATE_CODES = (0, 2, 3, 4, 5)
+#: Dryden turbulence intensities of ``[wind] turbulence`` (``mjland.sim.wind``, MIL-HDBK-1797).
+TURBULENCE_LEVELS = ("off", "mean", "light", "moderate", "severe")
 #: The MPC's input cost (``mjland.control.cost_shaping``): the paper's ``R u^2``, or scaled and steady.
 INPUT_COSTS = ("paper", "steady_gain_scaled")
 
@@ -40,8 +44,10 @@ __all__ = [
     "PAPER_SCHEMES",
     "PROFILES",
     "SCHEMES",
+    "SEA_STATE_CODES",
     "SENSORS",
     "STRUCTURES",
     "TEXTURES",
     "TEXTURE_FAMILIES",
+    "TURBULENCE_LEVELS",
 ]

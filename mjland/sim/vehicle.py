@@ -10,7 +10,16 @@ scaled by zeta in the physics, so ``a = zeta (g + u) - g`` emerges (paper eq. 1)
 Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
 v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
 ``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
-like 1/h near the deck, which the tilt clip bounds.
+like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds an
+integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
+in a steady wind the proportional term alone leaves the vehicle drifting downwind
+(docs/at_sea.md); 0 (the default) is the loop as it always was.
+
+Motor lag compensation (``motor_time_constant_s`` > 0, off by default): the loop models its
+rotors as first-order lags of that nominal time constant and commands each one the input
+that brings its modelled thrust to the desired thrust by the end of the control period
+(the exact inverse of the lag over one period, clipped to the motor's range), the usual
+inversion of known actuator dynamics; it never reads the motors' true state.
 """
 
 from __future__ import annotations
@@ -53,8 +62,9 @@ def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, f
 class InnerLoop:
     """u (m/s^2, relative to hover) + attitude + gyro -> four rotor thrusts (N) and a saturation flag."""
 
-    def __init__(self, params: VehicleParams, config: VehicleConfig):
+    def __init__(self, params: VehicleParams, config: VehicleConfig, dt_s: float = 0.01):
         self.params = params
+        self.dt_s = float(dt_s)
         self.config = config
         rows = [
             [1.0, 1.0, 1.0, 1.0],
@@ -70,6 +80,17 @@ class InnerLoop:
         self._max_tilt_rad = math.radians(config.max_tilt_deg)
         self.yaw_ref_rad = 0.0
         self.saturated = False
+        self.flow_integral = [0.0, 0.0]  # int fu dt, int fv dt (lateral_hold_ki > 0 only)
+        tau = config.motor_time_constant_s
+        self._lag_keep = math.exp(-self.dt_s / tau) if tau > 0.0 else None  # e^(-dt/tau)
+        self.motor_model = [self.hover_thrust_n] * 4  # the modelled rotor thrusts (N)
+
+    def reset(self) -> None:
+        """Heading reference 0, no saturation, the flow integral emptied."""
+        self.yaw_ref_rad = 0.0
+        self.saturated = False
+        self.flow_integral = [0.0, 0.0]
+        self.motor_model = [self.hover_thrust_n] * 4
 
     @property
     def hover_thrust_n(self) -> float:
@@ -82,8 +103,18 @@ class InnerLoop:
             return 0.0, 0.0
         k = self.config.lateral_hold_gain
         lim = self._max_tilt_rad
-        pitch = min(max(-k * float(ventral_flow[0]), -lim), lim)
-        roll = min(max(-k * float(ventral_flow[1]), -lim), lim)
+        fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
+        ki = self.config.lateral_hold_ki
+        if ki > 0.0:  # the integral, bounded so its own share stays within the tilt limit
+            cap = lim / ki
+            i = self.flow_integral
+            i[0] = min(max(i[0] + fu * self.dt_s, -cap), cap)
+            i[1] = min(max(i[1] + fv * self.dt_s, -cap), cap)
+            pitch = min(max(-k * fu - ki * i[0], -lim), lim)
+            roll = min(max(-k * fv - ki * i[1], -lim), lim)
+            return roll, pitch
+        pitch = min(max(-k * fu, -lim), lim)
+        roll = min(max(-k * fv, -lim), lim)
         return roll, pitch
 
     def command(self, u_mps2: float, quat, body_rates, ventral_flow=None) -> list[float]:
@@ -113,4 +144,11 @@ class InnerLoop:
                 saturated = True
             out.append(t)
         self.saturated = saturated
+        keep = self._lag_keep
+        if keep is not None:  # invert the modelled lag over one period
+            model = self.motor_model
+            for i, (t, a) in enumerate(zip(out, model, strict=True)):
+                c = min(max(a + (t - a) / (1.0 - keep), 0.0), t_max)
+                out[i] = c
+                model[i] = c + (a - c) * keep
         return out
