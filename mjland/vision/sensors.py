@@ -158,17 +158,21 @@ class VisionSensor:
         """Frames the camera lost (``camera.drop_probability``); None with the camera's effects off."""
         return None if self.effects is None else self.effects.dropped
 
-    def measure(self, scene: Any) -> FlowMeasurement:
-        """Render every ``frame_divisor`` steps, then the estimator's update; never raises on a bad frame."""
-        if self.effects is not None:
-            return self._measure_imperfect(scene)
+    def _next_step(self, scene: Any) -> tuple[int, float, Any, Any]:
+        """This step's index, its time step and the IMU's readings (None when they cannot be read)."""
         k = self._step
         self._step += 1
         try:
             gyro, accel = scene.body_rates, scene.accelerometer
         except Exception:  # (a broken IMU read must not stop the loop)
             gyro = accel = None
-        dt = self.control_dt_s if k > 0 else 0.0
+        return k, (self.control_dt_s if k > 0 else 0.0), gyro, accel
+
+    def measure(self, scene: Any) -> FlowMeasurement:
+        """Render every ``frame_divisor`` steps, then the estimator's update; never raises on a bad frame."""
+        if self.effects is not None:
+            return self._measure_imperfect(scene)
+        k, dt, gyro, accel = self._next_step(scene)
         if k % self.config.frame_divisor != 0:
             self._last = self.estimator.update(None, dt, gyro, accel)
             return self._last
@@ -189,13 +193,7 @@ class VisionSensor:
     def _measure_imperfect(self, scene: Any) -> FlowMeasurement:
         """``measure`` with the camera's effects: render, degrade, drop, delay, then the estimator."""
         assert self.effects is not None
-        k = self._step
-        self._step += 1
-        try:
-            gyro, accel = scene.body_rates, scene.accelerometer
-        except Exception:  # (a broken IMU read must not stop the loop)
-            gyro = accel = None
-        dt = self.control_dt_s if k > 0 else 0.0
+        k, dt, gyro, accel = self._next_step(scene)
         failed = ""
         if k % self.config.frame_divisor == 0:
             self.frame_count += 1
