@@ -1,8 +1,18 @@
 """Shared fixtures: Scenes built from config overrides, always closed after the test."""
 
+import signal
+
 import pytest
 
 from mjland.config import Config
+
+# The signal tests need the dispositions an interactive start gives: a shell's background job
+# (`cmd &`) starts with SIGINT ignored and nohup with SIGHUP ignored, and an ignored signal
+# stays ignored in every process the tests start.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+if signal.getsignal(signal.SIGHUP) is signal.SIG_IGN:
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
 
 #: The flight time of a stand-in landing (``short_landings``): 10 control steps.
 SHORT_LANDING_S = 0.1
