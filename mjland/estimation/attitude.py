@@ -80,6 +80,11 @@ class AttitudeEstimator:
         return True
 
     @property
+    def quat_list(self) -> list[float]:
+        """``quat`` as a list of plain floats (the inner loop's per-step read)."""
+        return list(self._q)
+
+    @property
     def quat(self) -> np.ndarray:
         """Estimated attitude, unit quaternion (w, x, y, z), body to world."""
         return np.array(self._q)
@@ -113,7 +118,7 @@ class AttitudeEstimator:
     def update(self, gyro_body, accel_body, dt_s: float) -> None:
         """Advance by ``dt_s`` with the newest gyro and accelerometer samples (trapezoidal gyro)."""
         p = self.params
-        gx, gy, gz = (float(v) for v in gyro_body)
+        gx, gy, gz = float(gyro_body[0]), float(gyro_body[1]), float(gyro_body[2])
         if self._last_gyro is not None:
             lx, ly, lz = self._last_gyro
             wx, wy, wz = 0.5 * (gx + lx), 0.5 * (gy + ly), 0.5 * (gz + lz)
@@ -123,7 +128,7 @@ class AttitudeEstimator:
         b = self._bias
         wx, wy, wz = wx - b[0], wy - b[1], wz - b[2]
         if accel_body is not None and (p.kp > 0 or p.ki > 0):
-            ax, ay, az = (float(v) for v in accel_body)
+            ax, ay, az = float(accel_body[0]), float(accel_body[1]), float(accel_body[2])
             norm = math.sqrt(ax * ax + ay * ay + az * az)
             if abs(norm - p.gravity_mps2) < p.gate_fraction * p.gravity_mps2:
                 ax, ay, az = ax / norm, ay / norm, az / norm

@@ -127,6 +127,7 @@ class WindForce:
         self.field = WindField(w.mean_speed_mps, w.direction_deg, turbulence, gusts)
         self._next_t = 0.0
         self.force_n = (0.0, 0.0, 0.0)
+        self._views_of = None  # the MjData the cached views below belong to
 
     @property
     def wind_mps(self) -> tuple[float, float, float]:
@@ -135,15 +136,16 @@ class WindForce:
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """Between mj_step1 and mj_step2: the wind sample (once per period) and the drag force."""
+        if self._views_of is not d:  # row views into this MjData: no per-substep array wrappers
+            f, b = self.dof, self.body_id
+            self._vel, self._xmat, self._xfrc = d.qvel[f : f + 3], d.xmat[b], d.xfrc_applied[b, :3]
+            self._views_of = d
         t = d.time
         if t >= self._next_t - 1e-9:  # one wind sample per control period
             self.field.step(t)
             self._next_t += self.dt_s
-        f = self.dof
-        v = d.qvel[f : f + 3].tolist()
-        r = d.xmat[self.body_id].tolist()
-        force = self.drag.force_world(v, self.field.last, r)
-        d.xfrc_applied[self.body_id, :3] = force
+        force = self.drag.force_world(self._vel.tolist(), self.field.last, self._xmat.tolist())
+        self._xfrc[:] = force
         self.force_n = force
 
 
@@ -180,7 +182,7 @@ class ImuChain:
         self.gyro, self.accel = g, a
         self.attitude.update(g, a, 0.0 if self._first else self.dt_s)
         self._first = False
-        self.quat = self.attitude.quat.tolist()
+        self.quat = self.attitude.quat_list
 
 
 def trim_flow_integral(config: Config, mass_kg: float, gravity_mps2: float) -> list[float]:

@@ -87,6 +87,7 @@ class ImuNoise:
         ba = p.accel_bias_random_walk * math.sqrt(dt_s)
         self._scale = np.array([sg] * 3 + [sa] * 3 + [bg] * 3 + [ba] * 3)
         self._buf = np.empty((0, 12))
+        self._rows: list = []  # self._buf as nested lists of floats, for the one-row ``corrupt``
         self._i = 0
         self.reset()
 
@@ -97,13 +98,17 @@ class ImuNoise:
         self.gyro_bias = [p.gyro_initial_bias_std * float(v) for v in z[:3]]
         self.accel_bias = [p.accel_initial_bias_std * float(v) for v in z[3:]]
 
+    def _refill(self) -> None:
+        self._buf = self.rng.standard_normal((self._block, 12)) * self._scale
+        self._rows = self._buf.tolist()
+        self._i = 0
+
     def _draws(self, n: int) -> np.ndarray:
         """The next ``n`` rows of scaled normals, shape (n, 12)."""
         rows = []
         while n > 0:
             if self._i >= len(self._buf):
-                self._buf = self.rng.standard_normal((self._block, 12)) * self._scale
-                self._i = 0
+                self._refill()
             k = min(n, len(self._buf) - self._i)
             rows.append(self._buf[self._i : self._i + k])
             self._i += k
@@ -112,7 +117,10 @@ class ImuNoise:
 
     def corrupt(self, gyro, accel) -> tuple[list[float], list[float]]:
         """(gyro, accel) as the IMU reports them: true + bias + white noise; then the biases walk."""
-        d = self._draws(1)[0].tolist()
+        if self._i >= len(self._buf):
+            self._refill()
+        d = self._rows[self._i]  # the row ``_draws(1)`` would give, already as floats
+        self._i += 1
         bg, ba = self.gyro_bias, self.accel_bias
         g = [gyro[0] + bg[0] + d[0], gyro[1] + bg[1] + d[1], gyro[2] + bg[2] + d[2]]
         a = [accel[0] + ba[0] + d[3], accel[1] + ba[1] + d[4], accel[2] + ba[2] + d[5]]

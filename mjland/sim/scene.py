@@ -372,11 +372,19 @@ class Scene(SceneTruth):
         # Plain Python floats and one slice write per array: this runs 5 times per control step.
         ray = mujoco.mj_ray
         quad = self._quad
-        heights = [ray(m, d, p, _DOWN, None, 1, quad, None) for p in self._rotor_xpos]
+        p0, p1, p2, p3 = self._rotor_xpos  # four rays written out: no comprehension frame per substep
+        heights = [
+            ray(m, d, p0, _DOWN, None, 1, quad, None), ray(m, d, p1, _DOWN, None, 1, quad, None),
+            ray(m, d, p2, _DOWN, None, 1, quad, None), ray(m, d, p3, _DOWN, None, 1, quad, None),
+        ]
         self._heights = heights
         if self._ge_enabled:
             factor = self._factor
-            factors = [factor(z) if z >= 0.0 else 1.0 for z in heights]  # -1: no surface below
+            z0, z1, z2, z3 = heights  # -1: no surface below
+            factors = [
+                factor(z0) if z0 >= 0.0 else 1.0, factor(z1) if z1 >= 0.0 else 1.0,
+                factor(z2) if z2 >= 0.0 else 1.0, factor(z3) if z3 >= 0.0 else 1.0,
+            ]
             self._factors = factors
             k = self._thrust_gains
             if k is not None:  # per-rotor thrust gains of a varied vehicle

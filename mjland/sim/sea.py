@@ -29,6 +29,7 @@ ZYX convention with zero yaw): the deck's hinge joints are in that order.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -135,6 +136,7 @@ def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float) ->
     return float(math.sqrt(np.trapezoid(s, w)))
 
 
+@functools.lru_cache(maxsize=32)  # a pure function of frozen inputs: two 40001-point integrals per call
 def slope_gains(ship: ShipResponse, gamma: float = 1.0) -> tuple[float, float]:
     """(roll gain, pitch gain): what makes ``ship``'s roll/pitch RMS at its calibration sea state match."""
     ref = SEA_STATES[ship.calibration_sea_state]
@@ -163,6 +165,7 @@ class DeckMotionProfile:
     pitch_c: np.ndarray
     _rows: np.ndarray = field(init=False, repr=False, compare=False)
     _buf: np.ndarray = field(init=False, repr=False, compare=False)
+    _views: tuple = field(init=False, repr=False, compare=False)
 
     tilts = True
 
@@ -175,7 +178,10 @@ class DeckMotionProfile:
             rows.append(np.concatenate([-a_cos * w, a_sin * w]))
             rows.append(np.concatenate([-a_sin * w * w, -a_cos * w * w]))
         object.__setattr__(self, "_rows", np.ascontiguousarray(rows))
-        object.__setattr__(self, "_buf", np.empty(2 * w.size))
+        buf = np.empty(2 * w.size)
+        object.__setattr__(self, "_buf", buf)
+        # Preallocated argument and sin/cos halves for ``full_state`` (one call per step).
+        object.__setattr__(self, "_views", (np.empty(w.size), buf[: w.size], buf[w.size :]))
 
     # ---- vectorised evaluation (float or array of times) ------------------------
     def _eval(self, t, c: np.ndarray, order: int):
@@ -224,13 +230,12 @@ class DeckMotionProfile:
     # ---- per-step evaluation (one scalar time) -----------------------------------
     def full_state(self, t_s: float) -> list[float]:
         """[z, vz, az, roll, roll_rate, roll_acc, pitch, pitch_rate, pitch_acc] at one time."""
-        n = self.omegas_rad_s.size
-        buf = self._buf
-        arg = self.omegas_rad_s * t_s
+        arg, sin_half, cos_half = self._views
+        np.multiply(self.omegas_rad_s, t_s, out=arg)
         arg += self.phases_rad
-        np.sin(arg, out=buf[:n])
-        np.cos(arg, out=buf[n:])
-        out = (self._rows @ buf).tolist()
+        np.sin(arg, out=sin_half)
+        np.cos(arg, out=cos_half)
+        out = (self._rows @ self._buf).tolist()
         out[0] += self.z0_m
         return out
 

@@ -191,16 +191,19 @@ class KinematicTruth:
         if cache is not None:
             return cache
         c, s = self._quad_xpos.tolist(), self._deck_xpos.tolist()
-        nx, ny, nz = self.deck_normal
+        r = self._deck_site_xmat.tolist()
+        nx, ny, nz = r[2], r[5], r[8]  # deck_normal
         dx, dy, dz = c[0] - s[0], c[1] - s[1], c[2] - s[2]
         h = (dx * nx + dy * ny + dz * nz) / nz  # vertical distance from the camera to the plane
         f = self._free_dof
         vx, vy, vz = self._qvel[f : f + 3].tolist()
-        px, py, pz = self._deck_point_velocity((c[0], c[1], c[2] - h))
-        rel = (vx - px, vy - py, vz - pz)
         wx, wy, wz = self._deck_omega()
-        ndx, ndy, ndz = wy * nz - wz * ny, wz * nx - wx * nz, wx * ny - wy * nx  # n' = w x n
         vh = float(self._qvel[self._heave_dof])
+        # _deck_point_velocity of the deck point below the camera, with the omega just read.
+        qx, qy, qz = c[0] - s[0], c[1] - s[1], (c[2] - h) - s[2]
+        px, py, pz = wy * qz - wz * qy, wz * qx - wx * qz, vh + wx * qy - wy * qx
+        rel = (vx - px, vy - py, vz - pz)
+        ndx, ndy, ndz = wy * nz - wz * ny, wz * nx - wx * nz, wx * ny - wy * nx  # n' = w x n
         num_dot = vx * nx + vy * ny + (vz - vh) * nz + dx * ndx + dy * ndy + dz * ndz
         hdot = (num_dot - h * ndz) / nz
         self._plane_cache = (h, hdot, rel)

@@ -163,6 +163,10 @@ class DrydenTurbulence:
         return s2 * n1, s8 * (n1 + n2)
 
     def _normals(self, k: int) -> list[float]:
+        i = self._i
+        if i + k <= len(self._buf):  # the common case: one slice of the block
+            self._i = i + k
+            return self._buf[i : i + k]
         out = []
         for _ in range(k):
             if self._i >= len(self._buf):
