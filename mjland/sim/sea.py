@@ -129,10 +129,18 @@ FRIGATE = ShipResponse(
 )
 
 
-def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float) -> float:
-    """RMS of the axis response (before gain) from the spectrum, on a fine grid."""
-    w = np.linspace(0.02, 8.0, 40001)
-    s = wave_spectrum(w, hs_m, tp_s, gamma) * np.abs(axis.rao(w)) ** 2
+_RMS_GRID = (0.02, 8.0, 40001)  # rad/s: the fine grid of the calibration integrals
+
+
+def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float, spectrum=None) -> float:
+    """RMS of the axis response (before gain) from the spectrum, on a fine grid.
+
+    ``spectrum``: ``wave_spectrum`` already evaluated on that grid (the same values), to share it.
+    """
+    w = np.linspace(*_RMS_GRID)
+    if spectrum is None:
+        spectrum = wave_spectrum(w, hs_m, tp_s, gamma)
+    s = spectrum * np.abs(axis.rao(w)) ** 2
     return float(math.sqrt(np.trapezoid(s, w)))
 
 
@@ -140,8 +148,10 @@ def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float) ->
 def slope_gains(ship: ShipResponse, gamma: float = 1.0) -> tuple[float, float]:
     """(roll gain, pitch gain): what makes ``ship``'s roll/pitch RMS at its calibration sea state match."""
     ref = SEA_STATES[ship.calibration_sea_state]
-    k_roll = math.radians(ship.roll_rms_deg) / _response_rms(ship.roll, ref.hs_m, ref.tp_s, gamma)
-    k_pitch = math.radians(ship.pitch_rms_deg) / _response_rms(ship.pitch, ref.hs_m, ref.tp_s, gamma)
+    spectrum = wave_spectrum(np.linspace(*_RMS_GRID), ref.hs_m, ref.tp_s, gamma)  # shared by both axes
+    hs, tp = ref.hs_m, ref.tp_s
+    k_roll = math.radians(ship.roll_rms_deg) / _response_rms(ship.roll, hs, tp, gamma, spectrum)
+    k_pitch = math.radians(ship.pitch_rms_deg) / _response_rms(ship.pitch, hs, tp, gamma, spectrum)
     return k_roll, k_pitch
 
 

@@ -313,6 +313,8 @@ class BodyDrag:
             v = getattr(self, name)
             if len(v) != 3 or not all(math.isfinite(x) and x >= 0.0 for x in v):
                 raise ValueError(f"BodyDrag.{name}: three numbers >= 0, got {v!r}")
+        # The six coefficients as one flat tuple: force_world runs every physics substep.
+        object.__setattr__(self, "_coef", (*self.linear_n_per_mps, *self.quadratic_n_per_mps2))
 
     def force_world(self, body_velocity, wind_velocity, world_from_body) -> tuple[float, float, float]:
         """Drag force (N, world axes) on a body moving at ``body_velocity`` (world) in ``wind_velocity``.
@@ -328,10 +330,10 @@ class BodyDrag:
         by = r[1] * ax + r[4] * ay + r[7] * az
         bz = r[2] * ax + r[5] * ay + r[8] * az
         speed = math.sqrt(ax * ax + ay * ay + az * az)
-        k, c = self.linear_n_per_mps, self.quadratic_n_per_mps2
-        fx = -(k[0] + c[0] * speed) * bx
-        fy = -(k[1] + c[1] * speed) * by
-        fz = -(k[2] + c[2] * speed) * bz
+        k0, k1, k2, c0, c1, c2 = self._coef  # type: ignore[attr-defined]
+        fx = -(k0 + c0 * speed) * bx
+        fy = -(k1 + c1 * speed) * by
+        fz = -(k2 + c2 * speed) * bz
         return (
             r[0] * fx + r[1] * fy + r[2] * fz,
             r[3] * fx + r[4] * fy + r[5] * fz,
