@@ -29,6 +29,7 @@ ZYX convention with zero yaw): the deck's hinge joints are in that order.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -128,18 +129,29 @@ FRIGATE = ShipResponse(
 )
 
 
-def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float) -> float:
-    """RMS of the axis response (before gain) from the spectrum, on a fine grid."""
-    w = np.linspace(0.02, 8.0, 40001)
-    s = wave_spectrum(w, hs_m, tp_s, gamma) * np.abs(axis.rao(w)) ** 2
+_RMS_GRID = (0.02, 8.0, 40001)  # rad/s: the fine grid of the calibration integrals
+
+
+def _response_rms(axis: AxisResponse, hs_m: float, tp_s: float, gamma: float, spectrum=None) -> float:
+    """RMS of the axis response (before gain) from the spectrum, on a fine grid.
+
+    ``spectrum``: ``wave_spectrum`` already evaluated on that grid (the same values), to share it.
+    """
+    w = np.linspace(*_RMS_GRID)
+    if spectrum is None:
+        spectrum = wave_spectrum(w, hs_m, tp_s, gamma)
+    s = spectrum * np.abs(axis.rao(w)) ** 2
     return float(math.sqrt(np.trapezoid(s, w)))
 
 
+@functools.lru_cache(maxsize=32)  # a pure function of frozen inputs: two 40001-point integrals per call
 def slope_gains(ship: ShipResponse, gamma: float = 1.0) -> tuple[float, float]:
     """(roll gain, pitch gain): what makes ``ship``'s roll/pitch RMS at its calibration sea state match."""
     ref = SEA_STATES[ship.calibration_sea_state]
-    k_roll = math.radians(ship.roll_rms_deg) / _response_rms(ship.roll, ref.hs_m, ref.tp_s, gamma)
-    k_pitch = math.radians(ship.pitch_rms_deg) / _response_rms(ship.pitch, ref.hs_m, ref.tp_s, gamma)
+    spectrum = wave_spectrum(np.linspace(*_RMS_GRID), ref.hs_m, ref.tp_s, gamma)  # shared by both axes
+    hs, tp = ref.hs_m, ref.tp_s
+    k_roll = math.radians(ship.roll_rms_deg) / _response_rms(ship.roll, hs, tp, gamma, spectrum)
+    k_pitch = math.radians(ship.pitch_rms_deg) / _response_rms(ship.pitch, hs, tp, gamma, spectrum)
     return k_roll, k_pitch
 
 
@@ -163,6 +175,7 @@ class DeckMotionProfile:
     pitch_c: np.ndarray
     _rows: np.ndarray = field(init=False, repr=False, compare=False)
     _buf: np.ndarray = field(init=False, repr=False, compare=False)
+    _views: tuple = field(init=False, repr=False, compare=False)
 
     tilts = True
 
@@ -175,7 +188,10 @@ class DeckMotionProfile:
             rows.append(np.concatenate([-a_cos * w, a_sin * w]))
             rows.append(np.concatenate([-a_sin * w * w, -a_cos * w * w]))
         object.__setattr__(self, "_rows", np.ascontiguousarray(rows))
-        object.__setattr__(self, "_buf", np.empty(2 * w.size))
+        buf = np.empty(2 * w.size)
+        object.__setattr__(self, "_buf", buf)
+        # Preallocated argument and sin/cos halves for ``full_state`` (one call per step).
+        object.__setattr__(self, "_views", (np.empty(w.size), buf[: w.size], buf[w.size :]))
 
     # ---- vectorised evaluation (float or array of times) ------------------------
     def _eval(self, t, c: np.ndarray, order: int):
@@ -224,13 +240,12 @@ class DeckMotionProfile:
     # ---- per-step evaluation (one scalar time) -----------------------------------
     def full_state(self, t_s: float) -> list[float]:
         """[z, vz, az, roll, roll_rate, roll_acc, pitch, pitch_rate, pitch_acc] at one time."""
-        n = self.omegas_rad_s.size
-        buf = self._buf
-        arg = self.omegas_rad_s * t_s
+        arg, sin_half, cos_half = self._views
+        np.multiply(self.omegas_rad_s, t_s, out=arg)
         arg += self.phases_rad
-        np.sin(arg, out=buf[:n])
-        np.cos(arg, out=buf[n:])
-        out = (self._rows @ buf).tolist()
+        np.sin(arg, out=sin_half)
+        np.cos(arg, out=cos_half)
+        out = (self._rows @ self._buf).tolist()
         out[0] += self.z0_m
         return out
 
