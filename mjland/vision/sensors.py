@@ -182,13 +182,7 @@ class VisionSensor:
         except Exception as exc:  # (any render failure is an invalid frame, not the run's end)
             h = self.estimator.update(None, dt, gyro, accel)
             return self._count_invalid(h, f"render failed: {type(exc).__name__}: {exc}")
-        self.last_frame = frame
-        m = self.estimator.update(frame, dt, gyro, accel)
-        self._last = m
-        if not m.valid:
-            self.invalid_frames += 1
-            self.last_reason = m.reason
-        return m
+        return self._estimate(frame, dt, gyro, accel)
 
     def _measure_imperfect(self, scene: Any) -> FlowMeasurement:
         """``measure`` with the camera's effects: render, degrade, drop, delay, then the estimator."""
@@ -215,6 +209,10 @@ class VisionSensor:
                 return self._count_invalid(h, failed)
             self._last = h
             return h
+        return self._estimate(frame, dt, gyro, accel)
+
+    def _estimate(self, frame, dt: float, gyro: Any, accel: Any) -> FlowMeasurement:
+        """The estimator's update on a frame that reached it; an invalid result is counted."""
         self.last_frame = frame
         m = self.estimator.update(frame, dt, gyro, accel)
         self._last = m
