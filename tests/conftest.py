@@ -18,13 +18,8 @@ if signal.getsignal(signal.SIGHUP) is signal.SIG_IGN:
 SHORT_LANDING_S = 0.1
 
 
-@pytest.fixture
-def short_landings(monkeypatch):
-    """Every ``mjland.landing.land`` in this process flies 0.1 s: a fake unit of work for campaigns.
-
-    Compare and sweep orchestration (folders, tables, resumption, figures) is checked on
-    real run folders in milliseconds; what the landings measure is checked elsewhere.
-    """
+def shorten_landings(monkeypatch):
+    """Every ``mjland.landing.land`` in this process flies 0.1 s (until ``monkeypatch`` undoes it)."""
     import mjland.landing
 
     real = mjland.landing.land
@@ -35,6 +30,16 @@ def short_landings(monkeypatch):
 
     monkeypatch.setattr(mjland.landing, "land", land)
     return land
+
+
+@pytest.fixture
+def short_landings(monkeypatch):
+    """Every ``mjland.landing.land`` in this process flies 0.1 s: a fake unit of work for campaigns.
+
+    Compare and sweep orchestration (folders, tables, resumption, figures) is checked on
+    real run folders in milliseconds; what the landings measure is checked elsewhere.
+    """
+    return shorten_landings(monkeypatch)
 
 
 @pytest.fixture

@@ -33,12 +33,17 @@ def _compare(out, *extra):
     return out
 
 
-@pytest.fixture
-def quick_dir(tmp_path, short_landings):
+@pytest.fixture(scope="module")
+def quick_dir(tmp_path_factory):
+    """One quick compare (0.1 s landings), read by every test that takes it (none writes to it)."""
+    from conftest import shorten_landings
+
     from mjland.campaigns.compare import run_compare
 
-    out = tmp_path / "quick"
-    assert run_compare(str(out), sensor="synthetic", workers=1, quick=True) == 0
+    out = tmp_path_factory.mktemp("quick") / "quick"
+    with pytest.MonkeyPatch.context() as mp:
+        shorten_landings(mp)
+        assert run_compare(str(out), sensor="synthetic", workers=1, quick=True) == 0
     return out
 
 
