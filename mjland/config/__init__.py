@@ -7,35 +7,29 @@ Everything a user needs is importable from here: ``from mjland.config import Con
 """
 
 from mjland.config.checks import ConfigError
+from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
 from mjland.config.files import dump_toml, read_toml, resolve_path
+from mjland.config.limits import H0_MAX_M, V0_MAX_MPS, X_REF_MIN
 from mjland.config.sections import (
     FLOW_ESTIMATORS,
     FLOW_METHODS,
-    H0_MAX_M,
     PROFILES,
     SCHEMES,
     SENSORS,
     TEXTURES,
-    V0_MAX_MPS,
-    X_REF_MIN,
     BaselinesConfig,
-    CameraConfig,
     Config,
     ExperimentalConfig,
     FailsafeConfig,
     GroundEffectConfig,
-    ImuConfig,
     KoopmanConfig,
-    MotorsConfig,
     MPCConfig,
     PlatformConfig,
     RunConfig,
     SceneConfig,
-    SeaConfig,
     SensorConfig,
     TriggerConfig,
     VehicleConfig,
-    WindConfig,
     from_dict,
     load_toml,
     merge_overrides,

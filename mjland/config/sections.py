@@ -1,5 +1,7 @@
 """The whole landing scenario as frozen, validated dataclasses; TOML load and dump.
 
+The world's imperfections ([sea], [wind], [motors], [imu], [camera]) are in
+``mjland.config.disturbances``, the envelope's bounds in ``mjland.config.limits``.
 The field checks are in ``mjland.config.checks``, the file I/O in ``mjland.config.files``
 (both re-exported here: ``ConfigError``, ``read_toml``, ``dump_toml``, ``resolve_path``).
 
@@ -11,7 +13,6 @@ defaults: every default is an immutable literal.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -33,26 +34,13 @@ from mjland.config.choices import (
     INPUT_COSTS,
     PROFILES,
     SCHEMES,
-    SEA_STATE_CODES,
     SENSORS,
     STRUCTURES,
     TEXTURES,
-    TURBULENCE_LEVELS,
 )
+from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
 from mjland.config.files import dump_toml, read_toml, resolve_path
-
-# The envelope of starts (README "Limits"): every run starts inside it, and the sensor-loss
-# failsafe's stopping arithmetic (mjland/control/failsafe.py) holds over all of it.
-H0_MAX_M = 20.0  # start height of the camera above the deck
-V0_MAX_MPS = 5.0  # |start vertical speed| relative to the deck
-X_REF_MIN = -1.0  # steepest flow reference (1/s): a descent at 1 m/s per metre of height
-MAX_TIME_CAP_S = 600.0  # one landing simulates at most ten minutes
-# The shipped scene's offscreen buffer (models/scene.xml <global offwidth offheight>).
-IMAGE_MAX_W, IMAGE_MAX_H = 640, 480
-# At sea (docs/at_sea.md): mean wind and gusts up to 20 m/s (39 kt, beyond a small quadrotor's
-# thrust: 52 N of rotors against ~8 N of drag at 20 m/s); IMU noise up to 100 x an MPU-6000's.
-WIND_MAX_MPS = 20.0
-IMU_NOISE_SCALE_MAX = 100.0
+from mjland.config.limits import H0_MAX_M, IMAGE_MAX_H, IMAGE_MAX_W, MAX_TIME_CAP_S, V0_MAX_MPS, X_REF_MIN
 
 
 @dataclass(frozen=True)
@@ -194,69 +182,6 @@ class SensorConfig:
             raise ConfigError(
                 f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
             )
-
-
-@dataclass(frozen=True)
-class CameraConfig:
-    """The camera's imperfections between the render and the flow estimator (vision only; all off).
-
-    Applied in this order (mjland/vision/camera_effects.py; docs/vision.md "Camera
-    imperfections"): lighting (gain and offset random walks, and a sudden exposure change
-    at ``light_step_time_s``: gain ``light_step_gain``, offset ``light_step_offset_dn``),
-    motion blur over ``blur_exposure_s`` (``blur_samples`` sub-frames), pixel noise
-    (read noise and shot noise, DN of 0-255), dropped frames, then a delay of the frame
-    stream by ``latency_s`` (rounded up to whole control steps). Seeded by ``run.seed``.
-    """
-
-    read_noise_dn: float = 0.0
-    shot_noise_dn: float = 0.0
-    gain_drift_per_sqrt_s: float = 0.0
-    offset_drift_dn_per_sqrt_s: float = 0.0
-    light_step_time_s: float = 0.0
-    light_step_gain: float = 1.0
-    light_step_offset_dn: float = 0.0
-    blur_exposure_s: float = 0.0
-    blur_samples: int = 5
-    latency_s: float = 0.0
-    drop_probability: float = 0.0
-
-    def __post_init__(self):
-        # Ranges: noise up to a quarter of the 8-bit range; a step from 1/20 to 20 times the
-        # light; an exposure up to 100 ms; a delay up to 0.5 s; up to 90 % of frames lost.
-        check_nonneg("camera", "read_noise_dn", self.read_noise_dn, 64.0)
-        check_nonneg("camera", "shot_noise_dn", self.shot_noise_dn, 16.0)
-        check_nonneg("camera", "gain_drift_per_sqrt_s", self.gain_drift_per_sqrt_s, 1.0)
-        check_nonneg("camera", "offset_drift_dn_per_sqrt_s", self.offset_drift_dn_per_sqrt_s, 64.0)
-        check_nonneg("camera", "light_step_time_s", self.light_step_time_s, MAX_TIME_CAP_S)
-        check_in_range("camera", "light_step_gain", self.light_step_gain, 0.05, 20.0)
-        check_in_range("camera", "light_step_offset_dn", self.light_step_offset_dn, -255.0, 255.0)
-        check_nonneg("camera", "blur_exposure_s", self.blur_exposure_s, 0.1)
-        check_int("camera", "blur_samples", self.blur_samples, 2, 64)
-        check_nonneg("camera", "latency_s", self.latency_s, 0.5)
-        check_nonneg("camera", "drop_probability", self.drop_probability, 0.9)
-
-    @property
-    def enabled(self) -> bool:
-        """True when any effect would change a frame or when it arrives."""
-        return self.effects_params().enabled or self.latency_s > 0.0
-
-    def effects_params(self):
-        """The frame effects as ``CameraEffectsParams`` (latency is the sensor's delay line, not here)."""
-        from mjland.vision.camera_effects import CameraEffectsParams
-
-        step = self.light_step_gain != 1.0 or self.light_step_offset_dn != 0.0
-        return CameraEffectsParams(
-            read_noise_dn=float(self.read_noise_dn),
-            shot_noise_dn=float(self.shot_noise_dn),
-            gain_drift_per_sqrt_s=float(self.gain_drift_per_sqrt_s),
-            offset_drift_dn_per_sqrt_s=float(self.offset_drift_dn_per_sqrt_s),
-            light_step_time_s=float(self.light_step_time_s) if step else math.inf,
-            light_step_gain=float(self.light_step_gain),
-            light_step_offset_dn=float(self.light_step_offset_dn),
-            blur_exposure_s=float(self.blur_exposure_s),
-            blur_samples=self.blur_samples,
-            drop_probability=float(self.drop_probability),
-        )
 
 
 @dataclass(frozen=True)
@@ -435,124 +360,6 @@ class FailsafeConfig:
             )
         check_in_range("failsafe", "max_accel_mps2", self.max_accel_mps2, 2.0, 30.0)
         check_positive("failsafe", "max_start_height_m", self.max_start_height_m, H0_MAX_M)
-
-
-@dataclass(frozen=True)
-class SeaConfig:
-    """Deck motion by sea state (mjland/sim/sea.py, docs/at_sea.md): off (state 0) by default.
-
-    ``state`` 0: the ``[platform]`` heave profile flies (the paper's sum of sines, the default);
-    2-5: the WMO sea state's heave, roll and pitch of a frigate-size deck, replacing it. The
-    realisation's seed is drawn from ``seed`` and ``platform.seed`` (the sweeps' deck seed).
-    ``gamma``: JONSWAP peak enhancement (1: Pierson-Moskowitz).
-    """
-
-    state: int = 0
-    seed: int = 0
-    gamma: float = 1.0
-
-    def __post_init__(self):
-        if isinstance(self.state, bool) or self.state not in SEA_STATE_CODES:
-            allowed = ", ".join(str(c) for c in SEA_STATE_CODES)
-            raise ConfigError(
-                f"sea.state: got {self.state!r}; allowed: {allowed} (0: no sea, the [platform] heave; "
-                "2-5: WMO sea state code)"
-            )
-        check_int("sea", "seed", self.seed, 0)
-        check_in_range("sea", "gamma", self.gamma, 1.0, 7.0)
-
-    @property
-    def enabled(self) -> bool:
-        """A sea state is on (the deck heaves, rolls and pitches by it)."""
-        return self.state != 0
-
-
-@dataclass(frozen=True)
-class WindConfig:
-    """Wind on the vehicle (mjland/sim/wind.py, docs/at_sea.md): none by default.
-
-    ``mean_speed_mps`` towards ``direction_deg`` (from world +x towards +y); ``turbulence``
-    the Dryden intensity of MIL-HDBK-1797's low-altitude model: "light", "moderate",
-    "severe" (W20 = 15, 30, 45 kt), "mean" (the spec's rule: W20 = the mean wind) or "off";
-    one 1-cosine gust of ``gust_speed_mps`` towards ``gust_direction_deg`` from ``gust_start_s``,
-    rising over ``gust_rise_s``, held ``gust_hold_s``, then falling. Seeded by ``seed`` and
-    ``run.seed``. The drag on the body is ``mjland.sim.wind.QUADROTOR_DRAG``.
-    """
-
-    mean_speed_mps: float = 0.0
-    direction_deg: float = 0.0
-    turbulence: str = "off"
-    seed: int = 0
-    gust_speed_mps: float = 0.0
-    gust_direction_deg: float = 0.0
-    gust_start_s: float = 5.0
-    gust_rise_s: float = 1.0
-    gust_hold_s: float = 1.0
-
-    def __post_init__(self):
-        check_in_range("wind", "mean_speed_mps", self.mean_speed_mps, 0.0, WIND_MAX_MPS)
-        check_in_range("wind", "direction_deg", self.direction_deg, -360.0, 360.0)
-        check_choice("wind", "turbulence", self.turbulence, TURBULENCE_LEVELS)
-        check_int("wind", "seed", self.seed, 0)
-        check_in_range("wind", "gust_speed_mps", self.gust_speed_mps, 0.0, WIND_MAX_MPS)
-        check_in_range("wind", "gust_direction_deg", self.gust_direction_deg, -360.0, 360.0)
-        check_in_range("wind", "gust_start_s", self.gust_start_s, 0.0, MAX_TIME_CAP_S)
-        check_in_range("wind", "gust_rise_s", self.gust_rise_s, 0.0, 60.0, lo_open=True)
-        check_in_range("wind", "gust_hold_s", self.gust_hold_s, 0.0, MAX_TIME_CAP_S)
-
-    @property
-    def enabled(self) -> bool:
-        """Any wind at all (a force on the body)."""
-        return self.mean_speed_mps > 0.0 or self.turbulence != "off" or self.gust_speed_mps > 0.0
-
-
-@dataclass(frozen=True)
-class MotorsConfig:
-    """Rotor lag and vehicle variation (mjland/sim/motors.py, vehicle_variation.py): off by default.
-
-    ``time_constant_s`` 0: the rotors respond instantly (today's model); > 0: a first-order
-    lag per rotor in MuJoCo's actuator dynamics. ``mass_rel_std`` and ``thrust_gain_rel_std``:
-    relative spread of the true mass and of each rotor's thrust gain (the inner loop keeps
-    the nominal numbers), drawn from ``seed`` and ``run.seed``.
-    """
-
-    time_constant_s: float = 0.0
-    mass_rel_std: float = 0.0
-    thrust_gain_rel_std: float = 0.0
-    seed: int = 0
-
-    def __post_init__(self):
-        check_in_range("motors", "time_constant_s", self.time_constant_s, 0.0, 0.5)
-        check_in_range("motors", "mass_rel_std", self.mass_rel_std, 0.0, 0.3)
-        check_in_range("motors", "thrust_gain_rel_std", self.thrust_gain_rel_std, 0.0, 0.3)
-        check_int("motors", "seed", self.seed, 0)
-
-    @property
-    def varies(self) -> bool:
-        """Mass or thrust gains are drawn."""
-        return self.mass_rel_std > 0.0 or self.thrust_gain_rel_std > 0.0
-
-
-@dataclass(frozen=True)
-class ImuConfig:
-    """IMU errors (mjland/sim/imu.py, docs/at_sea.md): off (exact readings) by default.
-
-    ``enabled``: the gyro and accelerometer carry an InvenSense MPU-6000's white noise and
-    bias random walk times ``noise_scale``, and the inner loop flies on a Mahony attitude
-    estimate from those readings (gain ``attitude_kp``), not on the true attitude. Seeded
-    by ``seed`` and ``run.seed``.
-    """
-
-    enabled: bool = False
-    noise_scale: float = 1.0
-    attitude_kp: float = 0.05
-    seed: int = 0
-
-    def __post_init__(self):
-        check_bool("imu", "enabled", self.enabled)
-        check_in_range("imu", "noise_scale", self.noise_scale, 0.0, IMU_NOISE_SCALE_MAX)
-        check_in_range("imu", "attitude_kp", self.attitude_kp, 0.0, 10.0)
-        check_int("imu", "seed", self.seed, 0)
 
 
 @dataclass(frozen=True)
