@@ -49,7 +49,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
-from mjland.control.baselines.divergence_pi import pi_command, report_every_step
+from mjland.control.baselines.divergence_pi import pi_command, report_every_step, usable_divergence
 from mjland.interfaces import ControllerReport
 from mjland.vision.measurement import FlowMeasurement
 
@@ -129,10 +129,8 @@ class AdaptiveDivergenceLanding:
 
     def step(self, measurement: FlowMeasurement) -> float:
         """One step of the current phase; ``u_k`` (m/s^2 over hover)."""
-        x = float(measurement.divergence)
-        if not (measurement.valid and math.isfinite(x)):
-            self._skipped.append(self._k)
-            self._k += 1
+        x = usable_divergence(self, measurement)
+        if x is None:
             return self.u
         if self.phase == PROBE:
             self._probe(x)

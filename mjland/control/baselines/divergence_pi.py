@@ -52,10 +52,8 @@ class DivergencePI:
 
     def step(self, measurement: FlowMeasurement) -> float:
         """``u_k`` (m/s^2 over hover) from the measured divergence."""
-        x = float(measurement.divergence)
-        if not (measurement.valid and math.isfinite(x)):
-            self._skipped.append(self._k)
-            self._k += 1
+        x = usable_divergence(self, measurement)
+        if x is None:
             return self.u
         self.u = pi_command(self, x - self.x_ref, self.kp, self.ki)
         self._k += 1
@@ -64,6 +62,20 @@ class DivergencePI:
     def report(self) -> ControllerReport:
         """No adaptation; the law is evaluated (a control event) at every valid step."""
         return report_every_step(self._k, self._skipped, adapts=False)
+
+
+def usable_divergence(state, measurement: FlowMeasurement) -> float | None:
+    """The measured divergence, or None when it is no data (invalid or not finite).
+
+    ``state`` has the step counter ``_k`` and the list ``_skipped``: a skipped step is
+    recorded and counted here. Shared by the baselines.
+    """
+    x = float(measurement.divergence)
+    if measurement.valid and math.isfinite(x):
+        return x
+    state._skipped.append(state._k)
+    state._k += 1
+    return None
 
 
 def pi_command(state, e: float, kp: float, ki: float) -> float:
@@ -99,4 +111,4 @@ def report_every_step(steps: int, skipped: list[int], *, adapts: bool) -> Contro
     )
 
 
-__all__ = ["DivergencePI", "pi_command", "report_every_step"]
+__all__ = ["DivergencePI", "pi_command", "report_every_step", "usable_divergence"]

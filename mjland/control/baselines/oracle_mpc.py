@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from mjland.control.baselines.divergence_pi import report_every_step
+from mjland.control.baselines.divergence_pi import report_every_step, usable_divergence
 from mjland.control.mpc import KoopmanMPC
 from mjland.interfaces import ControllerReport, StepInfo
 from mjland.vision.measurement import FlowMeasurement
@@ -106,11 +106,9 @@ class OracleMPC:
 
     def step(self, measurement: FlowMeasurement) -> float:
         """Re-write the model from the truth, re-solve, apply the first input."""
-        x = float(measurement.divergence)
+        x = usable_divergence(self, measurement)
         nan = math.nan
-        if not (measurement.valid and math.isfinite(x)):
-            self._skipped.append(self._k)
-            self._k += 1
+        if x is None:
             self.last = StepInfo(False, False, False, nan, nan, nan, nan)
             return self._stored()
         t = self.truth
