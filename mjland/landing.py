@@ -19,7 +19,7 @@ from mjland.config import Config, dump_toml, resolve_path
 from mjland.config.choices import BASELINE_SCHEMES
 from mjland.episode import SENSOR_LOST, Episode
 from mjland.interfaces import Controller, FlowEstimator, Recorder
-from mjland.interrupts import StopRequest, stop_requests
+from mjland.process.interrupts import StopRequest, stop_requests
 from mjland.results.rundir import (
     CONFIG,
     METRICS,

@@ -9,7 +9,7 @@ import textwrap
 import processes
 import pytest
 
-from mjland.lifeline import Watchdog
+from mjland.process.lifeline import Watchdog
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux: prctl and /proc")
 
@@ -40,7 +40,7 @@ def test_a_tied_command_dies_with_its_parent():
     parent, pids = _parent(
         """
         import subprocess, time
-        from mjland.lifeline import tied_command
+        from mjland.process.lifeline import tied_command
         child = subprocess.Popen(tied_command(["sleep", "60"]))
         time.sleep(0.5)  # the shim has exec'd sleep by now
         print(child.pid, flush=True)
@@ -56,7 +56,8 @@ def test_a_python_child_that_watches_its_parent_dies_with_it():
         """
         import os, subprocess, sys, time
         child = subprocess.Popen([sys.executable, "-c",
-            f"import time; from mjland.lifeline import die_with_parent; die_with_parent({os.getpid()}); "
+            "import time; from mjland.process.lifeline import die_with_parent; "
+            f"die_with_parent({os.getpid()}); "
             "print('ready', flush=True); time.sleep(60)"], stdout=subprocess.PIPE, text=True)
         assert child.stdout.readline().strip() == "ready"
         print(child.pid, flush=True)
@@ -70,7 +71,7 @@ def test_the_watchdog_ends_marked_grandchildren_when_its_process_is_killed():
     parent, pids = _parent(
         """
         import os, subprocess, time
-        from mjland.lifeline import Watchdog
+        from mjland.process.lifeline import Watchdog
         dog = Watchdog()
         shell = subprocess.Popen(["sh", "-c", "sleep 60 & echo $!; wait"], stdout=subprocess.PIPE,
                                  text=True, env=os.environ | dog.environment())
@@ -103,7 +104,7 @@ def test_the_watchdog_also_ends_descendants_that_lost_the_mark():
     parent, pids = _parent(
         """
         import os, subprocess, time
-        from mjland.lifeline import TOKEN_VARIABLE, Watchdog
+        from mjland.process.lifeline import TOKEN_VARIABLE, Watchdog
         dog = Watchdog()
         shell = subprocess.Popen(["sh", "-c", f"env -u {TOKEN_VARIABLE} sleep 60 & echo $!; wait"],
                                  stdout=subprocess.PIPE, text=True, env=os.environ | dog.environment())

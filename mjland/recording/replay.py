@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from mjland.errors import InputError
-from mjland.lifeline import tied_command
+from mjland.process.lifeline import tied_command
 
 RECORDING_NAME = "recording.rrd"
 RRD_MAGIC_PREFIX = b"RRF"  # every .rrd begins "RRF" + format version ("RRF2" in Rerun 0.41)

@@ -19,7 +19,7 @@ error is recorded as a ``fault`` row with its error message and the sweep goes o
 Workers end with the sweep: SIGINT, SIGTERM and SIGHUP stop the sweep and its
 workers (pool workers are terminated; the Ray job ends, and a Ray cluster started
 here shuts down); if the parent is killed, a pool worker dies with it and a watchdog
-process ends the Ray cluster started here, agents included (``mjland.lifeline``).
+process ends the Ray cluster started here, agents included (``mjland.process.lifeline``).
 """
 
 from __future__ import annotations
@@ -228,7 +228,7 @@ def _remove_stale_temporaries(out: Path) -> None:
 
 def _worker_start(parent_pid: int) -> None:
     """Pool worker start: the parent handles Ctrl-C; the worker dies with its parent."""
-    from mjland.lifeline import die_with_parent
+    from mjland.process.lifeline import die_with_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent_pid)
@@ -276,7 +276,7 @@ def _ray_results(jobs, address: str | None, workers: int) -> Iterator[Iterator[d
         import ray
     except ImportError:
         raise SweepError("backend: 'ray' needs the ray extra: pip install 'mjland[ray]'") from None
-    from mjland.lifeline import Watchdog
+    from mjland.process.lifeline import Watchdog
 
     started = not ray.is_initialized()
     # A cluster started here ends with the sweep: its agents may outlive a killed driver.

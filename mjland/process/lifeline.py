@@ -187,7 +187,7 @@ class Watchdog:
             env = {k: v for k, v in os.environ.items() if k != TOKEN_VARIABLE}
             root = str(Path(__file__).resolve().parents[1])  # the folder holding mjland/
             code = (f"import sys; sys.path.insert(0, {root!r}); "
-                    f"from mjland.lifeline import _watch; _watch({self._entry!r})")  # fmt: skip
+                    f"from mjland.process.lifeline import _watch; _watch({self._entry!r})")  # fmt: skip
             self._proc = subprocess.Popen([sys.executable, "-I", "-c", code], stdin=subprocess.PIPE, env=env)
 
     def environment(self) -> dict[str, str]:
