@@ -13,8 +13,9 @@ def test_a_cold_synthetic_child_landing_reports_its_times():
 
 
 def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
-    # Vision first, then five synthetic; then the same at sea (every disturbance on).
-    walls = iter([2.0, 0.5, 0.25, 0.2, 1.0, 0.1, 4.0, 1.0, 0.5, 0.4, 2.0, 0.2])
+    # Vision first, then five synthetic; then the same at sea (every disturbance on), the
+    # vision one twice: without and with the camera's imperfections.
+    walls = iter([2.0, 0.5, 0.25, 0.2, 1.0, 0.1, 4.0, 5.0, 1.0, 0.5, 0.4, 2.0, 0.2])
     seen = []
 
     def fake(sensor, record, overrides=None):
@@ -30,6 +31,9 @@ def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
     assert (out["rtf_synthetic_min"], out["rtf_synthetic_max"], out["rtf_synthetic_runs"]) == (10.0, 100.0, 5)
     assert out["synthetic_runs_identical"]
     assert out["rtf_vision_at_sea"] == 2.5 and out["rtf_synthetic_at_sea"] == 20.0
+    assert out["rtf_vision_at_sea_camera"] == 2.0
     assert seen[:6] == [{}] * 6 and all(o["sea"]["state"] == 4 and o["imu"]["enabled"] for o in seen[6:])
+    assert "camera" not in seen[6] and seen[7]["camera"]["read_noise_dn"] > 0.0
+    assert all("camera" not in o for o in seen[8:])
     with pytest.raises(ValueError, match="synthetic_repeats"):
         landing.bench_landing(synthetic_repeats=0)

@@ -2,11 +2,12 @@
 
 import pytest
 
-from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, AT_SEA_VEHICLE
+from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, AT_SEA_VEHICLE, CAMERA_CONDITIONS, CONDITIONS
 from mjland.campaigns.sweep.matrix import success_matrix, write_matrix
 from mjland.campaigns.sweep.runner import run_sweep, sweep_fingerprint
 from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
 from mjland.config import Config
+from mjland.config.sections import merge_overrides
 
 VARY = {"deck_seed": {"integers": [0, 1000]}}
 
@@ -20,6 +21,23 @@ def test_every_shipped_condition_is_a_valid_configuration_and_calm_is_the_paper(
     top = Config().with_overrides(AT_SEA_LADDER["ss5_wind10"])
     assert (top.sea.state, top.wind.mean_speed_mps, top.imu.enabled) == (5, 10.0, True)
     assert top.motors.time_constant_s == 0.03 and top.wind.turbulence == "moderate"
+
+
+def test_the_camera_conditions_are_their_twins_with_every_camera_effect_on():
+    base = {"sensor": {"kind": "vision"}}
+    for name, over in CAMERA_CONDITIONS.items():
+        twin = name.removesuffix("_camera")
+        cam = Config().with_overrides(merge_overrides(base, over))  # as a sweep layers them
+        ref = Config().with_overrides(merge_overrides(base, AT_SEA_LADDER[twin]))
+        assert cam.camera.effects_params().enabled and cam.camera.latency_s > 0.0, name
+        assert cam.sensor.latency_compensation_s == cam.camera.latency_s  # the sensor knows its delay
+        assert cam.sensor.kind == "vision"
+        # Everything but the camera and the sensor's compensation is the twin's world.
+        for section in ("sea", "wind", "motors", "imu", "vehicle", "run", "platform"):
+            assert getattr(cam, section) == getattr(ref, section), (name, section)
+        assert CONDITIONS[name] is over
+    every = Config().with_overrides(CONDITIONS["ss4_wind5_moderate_camera"])
+    assert every.wind.turbulence == "moderate" and every.sea.state == 4 and every.imu.enabled
 
 
 def test_a_condition_applies_its_overrides_before_the_drawn_values():

@@ -6,7 +6,9 @@ The synthetic landing takes a third of a second and this machine is shared, so
 its real-time factor is the median of five such cold landings (their spread is
 reported beside it); the vision landing (~6 s) runs once. The ``*_at_sea`` figures fly the
 same landings with every at-sea disturbance on (``_at_sea_bench``: issue 17's target condition,
-sea state 4, 5 m/s wind with moderate turbulence, IMU noise, 30 ms rotor lag; docs/at_sea.md).
+sea state 4, 5 m/s wind with moderate turbulence, IMU noise, 30 ms rotor lag; docs/at_sea.md);
+``rtf_vision_at_sea_camera`` adds every camera imperfection (``ss4_wind5_moderate_camera``:
+noise, lighting, blur, drops, latency), so on the vision sensor every disturbance is on.
 """
 
 from __future__ import annotations
@@ -34,11 +36,11 @@ print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"]
 """
 
 
-def _at_sea_bench() -> dict:
-    """The overrides of the at-sea ladder's target condition."""
+def _at_sea_bench(camera: bool = False) -> dict:
+    """The overrides of the at-sea ladder's target condition (with the camera's imperfections)."""
     from mjland.campaigns.sweep.conditions import CONDITIONS
 
-    return CONDITIONS["ss4_wind5_moderate"]
+    return CONDITIONS["ss4_wind5_moderate_camera" if camera else "ss4_wind5_moderate"]
 
 
 def cold_landing(sensor: str, record: bool, overrides: dict | None = None) -> dict:
@@ -70,6 +72,7 @@ def bench_landing(quick: bool = False, synthetic_repeats: int | None = None) -> 
     rtf = [r["sim_time_s"] / r["wall_time_s"] for r in syn]
     sea = _at_sea_bench()
     vis_sea = cold_landing("vision", record=False, overrides=sea)
+    vis_cam = cold_landing("vision", record=False, overrides=_at_sea_bench(camera=True))
     syn_sea = [cold_landing("synthetic", record=False, overrides=sea) for _ in range(repeats)]
     rtf_sea = [r["sim_time_s"] / r["wall_time_s"] for r in syn_sea]
     return {
@@ -89,6 +92,8 @@ def bench_landing(quick: bool = False, synthetic_repeats: int | None = None) -> 
         # Every at-sea disturbance on (targets: rtf_synthetic >= 40, rtf_vision >= 2).
         "rtf_synthetic_at_sea": statistics.median(rtf_sea),
         "rtf_vision_at_sea": vis_sea["sim_time_s"] / vis_sea["wall_time_s"],
+        "rtf_vision_at_sea_camera": vis_cam["sim_time_s"] / vis_cam["wall_time_s"],
+        "vision_at_sea_camera_outcome": vis_cam["outcome"],
         "synthetic_at_sea_outcome": syn_sea[-1]["outcome"],
         "vision_at_sea_outcome": vis_sea["outcome"],
     }

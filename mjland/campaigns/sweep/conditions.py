@@ -23,9 +23,14 @@ limit (``AT_SEA_VEHICLE``): the default proportional hold limited to 10 deg cann
 station in a steady wind; and every lagged one has the inner loop invert its rotors'
 nominal 30 ms lag (``vehicle.motor_time_constant_s``): without it the lag alone breaks the
 terminal phase of ETAC and TTAC (docs/at_sea.md, 8.3 and 8.6). The outer controllers (ETAC
-and the others) keep their default configuration. Camera imperfections have no slot filled yet
-(the ``[camera]`` section came from main after the ladder was flown): add its keys to the
-windy ones to include it.
+and the others) keep their default configuration.
+
+Camera imperfections (``CAMERA_IMPERFECT``: every effect of ``[camera]`` at once, with the
+sensor compensating the frame latency it knows) make two more worlds, for the vision sensor
+(the synthetic sensor has no camera, so they fly as their camera-free twins there):
+
+- ``ss4_wind5_camera``: ``ss4_wind5`` with the camera's imperfections;
+- ``ss4_wind5_moderate_camera``: ``ss4_wind5_moderate`` with them: every disturbance on.
 """
 
 from __future__ import annotations
@@ -50,8 +55,25 @@ def _windy(sea_state: int, wind_mps: float, turbulence: str) -> dict[str, dict[s
         "sea": {"state": sea_state},
         "wind": {"mean_speed_mps": wind_mps, "turbulence": turbulence},
         **out,
-        # "camera": {...}  <- camera imperfections, once the [camera] section exists
     }
+
+
+#: Every camera effect at once (docs/vision.md, "Camera imperfections", the values of its
+#: disturbance table): pixel noise, lighting drift, an exposure step mid-descent, 10 ms motion
+#: blur, 2 % dropped frames and 30 ms latency, which the sensor compensates (it knows its delay).
+CAMERA_IMPERFECT: dict[str, dict[str, Any]] = {
+    "camera": {
+        "read_noise_dn": 2.0, "shot_noise_dn": 0.05,
+        "gain_drift_per_sqrt_s": 0.05, "offset_drift_dn_per_sqrt_s": 2.0,
+        "light_step_time_s": 6.0, "light_step_gain": 0.6, "light_step_offset_dn": 10.0,
+        "blur_exposure_s": 0.01, "drop_probability": 0.02, "latency_s": 0.03,
+    },
+    "sensor": {"latency_compensation_s": 0.03},
+}  # fmt: skip
+
+
+def _with_camera(world: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    return {s: {**world.get(s, {}), **CAMERA_IMPERFECT.get(s, {})} for s in {**world, **CAMERA_IMPERFECT}}
 
 
 AT_SEA_LADDER: dict[str, dict[str, dict[str, Any]]] = {
@@ -63,7 +85,13 @@ AT_SEA_LADDER: dict[str, dict[str, dict[str, Any]]] = {
     "ss5_wind10": _windy(5, 10.0, "moderate"),
 }
 
-#: Every shipped condition by name.
-CONDITIONS: dict[str, dict[str, dict[str, Any]]] = dict(AT_SEA_LADDER)
+#: The ladder's windy rungs with the camera's imperfections (vision only).
+CAMERA_CONDITIONS: dict[str, dict[str, dict[str, Any]]] = {
+    "ss4_wind5_camera": _with_camera(AT_SEA_LADDER["ss4_wind5"]),
+    "ss4_wind5_moderate_camera": _with_camera(AT_SEA_LADDER["ss4_wind5_moderate"]),
+}
 
-__all__ = ["AT_SEA_LADDER", "AT_SEA_VEHICLE", "CONDITIONS"]
+#: Every shipped condition by name.
+CONDITIONS: dict[str, dict[str, dict[str, Any]]] = {**AT_SEA_LADDER, **CAMERA_CONDITIONS}
+
+__all__ = ["AT_SEA_LADDER", "AT_SEA_VEHICLE", "CAMERA_CONDITIONS", "CAMERA_IMPERFECT", "CONDITIONS"]
