@@ -240,11 +240,11 @@ def _fill_disk(monkeypatch, *, recording: bool, names: tuple[str, ...] = ()):
     """Full disk for the recording's writes and/or the atomic writes of files in ``names``."""
     import builtins
 
-    import mjland.recording.recorder
+    import mjland.recording.sink
     import mjland.results.rundir
 
     if recording:
-        monkeypatch.setattr(mjland.recording.recorder, "open",
+        monkeypatch.setattr(mjland.recording.sink, "open",
                             lambda *a, **k: _FullDisk(builtins.open(*a, **k)), raising=False)  # fmt: skip
     real_open_new = mjland.results.rundir.open_new
 

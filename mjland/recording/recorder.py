@@ -5,14 +5,11 @@ to an ``.rrd`` file on the ``sim_time`` timeline (seconds). Steps are buffered a
 sent in columns (``send_columns``) every ``flush_every`` steps: one ``rr.log`` call
 per scalar costs about 40 us, which would eat the vision landing's time budget.
 
-Rerun's file sink writes into a pipe, and a thread of ours copies the pipe into a
-hidden ``.NAME.part`` beside ``path`` (created at the start), renamed to ``path`` by
-``close()``: so a file at ``path`` is always a whole recording, and a write error (a
-full disk) is an ``OSError`` mjland sees. Rerun's own file writer would report it only
-as log lines on stderr and keep going. On a write error the recording stops (later
-steps are dropped), and ``close()`` removes the partial file and raises
-``RecordingWriteError``; the landing itself goes on. (Rerun's memory sink would do the
-same with no thread, but holds about five times the file's size until the end.)
+The file is written through ``mjland.recording.sink`` into a hidden ``.NAME.part``
+beside ``path`` (created at the start), renamed to ``path`` by ``close()``: so a file at
+``path`` is always a whole recording. On a write error (a full disk) the recording stops
+(later steps are dropped), and ``close()`` removes the partial file and raises
+``RecordingWriteError``; the landing itself goes on.
 Entity paths and series styles are in ``mjland.recording.entities``.
 """
 
@@ -20,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import threading
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -52,6 +48,7 @@ from mjland.recording.entities import (
     WORLD_VEHICLE_ROTORS,
 )
 from mjland.recording.events import EventLog, EventRate
+from mjland.recording.sink import PipeToFile, RecordingWriteError
 
 #: The flow plot's range leaves out the start (the climb at v0 and the first overshoot).
 FLOW_RANGE_SKIP_S = 2.0
@@ -65,50 +62,6 @@ RECORDED_IMAGE_HZ = 50.0
 
 class RecorderClosedError(RuntimeError):
     """A step was logged after ``close()``."""
-
-
-class RecordingWriteError(OSError):
-    """The recording could not be written (e.g. no space left); no partial file was left."""
-
-
-class _PipeToFile:
-    """A pipe whose bytes a thread copies into ``path``; a write error is kept, never raised there."""
-
-    def __init__(self, path: Path):
-        self.path = path
-        self.error: OSError | None = None
-        # Exclusive: a leftover .part of another run is not silently taken over.
-        self._file = open(path, "xb")  # closed by the copying thread
-        self._read_fd, self._write_fd = os.pipe()
-        self._thread = threading.Thread(target=self._copy, name="mjland-recording-writer", daemon=True)
-        self._thread.start()
-
-    @property
-    def sink_path(self) -> str:
-        """A path that opens the pipe's writing end (Rerun's file sink opens it)."""
-        return f"/dev/fd/{self._write_fd}"
-
-    def _copy(self) -> None:
-        with os.fdopen(self._read_fd, "rb", buffering=0) as pipe:
-            while chunk := pipe.read(1 << 16):
-                if self.error is None:  # after an error, drain the pipe so Rerun never blocks
-                    try:
-                        self._file.write(chunk)
-                    except OSError as exc:
-                        self.error = exc
-        try:
-            self._file.close()
-        except OSError as exc:
-            self.error = self.error or exc
-
-    def finish(self, timeout_s: float = 60.0) -> None:
-        """After Rerun closed its end: close ours, wait for the last bytes to be written."""
-        if self._write_fd >= 0:
-            os.close(self._write_fd)
-            self._write_fd = -1
-        self._thread.join(timeout_s)
-        if self._thread.is_alive() and self.error is None:
-            self.error = TimeoutError(f"the recording writer did not finish within {timeout_s} s")
 
 
 class NullRecorder:
@@ -179,7 +132,7 @@ class RerunRecorder:
         self._flush_every = flush_every
         self._arrow_scale = float(arrow_scale)
         self._part_path = self.path.with_name(f".{self.path.name}.part")
-        self._writer = _PipeToFile(self._part_path)
+        self._writer = PipeToFile(self._part_path)
         self._closed = False
         self._frames_seen = 0
         self._steps_buffered = 0
