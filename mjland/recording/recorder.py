@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from mjland.interfaces import SceneLayout, StepRecord
+from mjland.recording.documents import config_markdown, metrics_markdown
 from mjland.recording.entities import (
     CAMERA_FLOW,
     CAMERA_IMAGE,
@@ -40,22 +41,17 @@ from mjland.recording.entities import (
     TIMELINE,
     WORLD,
     WORLD_DECK,
-    WORLD_DECK_GRID,
-    WORLD_DECK_SURFACE,
     WORLD_TRAJECTORY,
     WORLD_VEHICLE,
-    WORLD_VEHICLE_BODY,
-    WORLD_VEHICLE_ROTORS,
 )
 from mjland.recording.events import EventLog, EventRate
+from mjland.recording.geometry import DECK_GRID_M, layout_shapes
 from mjland.recording.sink import PipeToFile, RecordingWriteError
 
 #: The flow plot's range leaves out the start (the climb at v0 and the first overshoot).
 FLOW_RANGE_SKIP_S = 2.0
 #: Steps per segment of the drawn path (each segment is logged when its last step is).
 TRAJECTORY_SEGMENT_STEPS = 10
-#: The deck's drawn grid spacing (m): lines that tilt and heave with it.
-DECK_GRID_M = 1.0
 #: The most camera images per second a landing's recording keeps (size: about 4 kB each).
 RECORDED_IMAGE_HZ = 50.0
 
@@ -465,77 +461,12 @@ class RerunRecorder:
     ) -> None:
         rr, s = self._rr, self._stream
         if config_text:
-            doc = (f"# {run_name}: configuration\n\nmjland landing recording, timeline `{TIMELINE}` (s); "
-                   "re-run it with `mjland land --config config.toml`.\n\n"
-                   f"```toml\n{config_text.rstrip()}\n```\n")  # fmt: skip
+            doc = config_markdown(run_name, config_text)
             s.log(RUN_CONFIG, rr.TextDocument(doc, media_type="text/markdown"), static=True)
         s.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        if layout is not None:
-            self._log_layout(layout)
-
-    def _log_layout(self, layout: SceneLayout) -> None:
-        """The vehicle (hub, arms to the rotors, rotor discs) and the deck box with a grid, from the model."""
-        rr, s = self._rr, self._stream
-        rotors = np.array([[x, y, 0.0] for x, y in layout.rotor_xy_m])
-        arms = [np.hypot(x, y) for x, y in layout.rotor_xy_m]
-        half_turns = [np.arctan2(y, x) / 2.0 for x, y in layout.rotor_xy_m]  # yaw of each arm, halved
-        s.log(
-            WORLD_VEHICLE_BODY,
-            rr.Boxes3D(
-                # The hub, then one arm from the hub to each rotor.
-                half_sizes=[[0.08, 0.08, 0.04]] + [[r / 2.0, 0.015, 0.01] for r in arms],
-                centers=[[0.0, 0.0, 0.0]] + [list(p / 2.0) for p in rotors],
-                quaternions=[[0, 0, 0, 1]] + [[0, 0, np.sin(a), np.cos(a)] for a in half_turns],
-                colors=[(50, 50, 60)],
-                fill_mode="solid",
-            ),
-            static=True,
-        )
-        s.log(
-            WORLD_VEHICLE_ROTORS,
-            rr.Cylinders3D(
-                lengths=[0.01] * len(rotors),
-                radii=[layout.rotor_radius_m] * len(rotors),
-                centers=rotors + [0.0, 0.0, 0.03],
-                colors=[(230, 120, 30)],
-            ),
-            static=True,
-        )
-        hx, hy, hz = layout.deck_half_extents_m
-        s.log(
-            WORLD_DECK_SURFACE,
-            rr.Boxes3D(
-                half_sizes=[[hx, hy, hz]],
-                centers=[[0.0, 0.0, -hz]],
-                colors=[(150, 165, 180)],
-                fill_mode="solid",
-            ),
-            static=True,
-        )
-        # Lines on the deck's top face: they heave, roll and pitch with it (the box alone hides its tilt).
-        xs = np.arange(-np.floor(hx / DECK_GRID_M), np.floor(hx / DECK_GRID_M) + 1) * DECK_GRID_M
-        ys = np.arange(-np.floor(hy / DECK_GRID_M), np.floor(hy / DECK_GRID_M) + 1) * DECK_GRID_M
-        lift = 0.002  # just above the face, so that the lines are not hidden in it
-        strips = [[[x, -hy, lift], [x, hy, lift]] for x in xs] + [[[-hx, y, lift], [hx, y, lift]] for y in ys]
-        s.log(WORLD_DECK_GRID, rr.LineStrips3D(strips, colors=[(70, 80, 95)], radii=0.008), static=True)
-
-
-def metrics_markdown(metrics: Mapping[str, Any]) -> str:
-    """The final metrics as a Markdown document: every key, numbers to 4 significant digits."""
-    rows: list[tuple[str, Any]] = []
-    for key, value in metrics.items():
-        if isinstance(value, Mapping):
-            rows.extend((f"{key}.{k}", v) for k, v in value.items())
-        else:
-            rows.append((key, value))
-    lines = "\n".join(f"| `{k}` | {_fmt(v)} |" for k, v in rows)
-    return f"# Final metrics\n\n| key | value |\n|---|---|\n{lines}\n"
-
-
-def _fmt(value: Any) -> str:
-    if isinstance(value, float) and not isinstance(value, bool):
-        return f"{value:.4g}"
-    return str(value)
+        if layout is not None:  # the vehicle and the deck box with its grid, from the model
+            for path, shape in layout_shapes(rr, layout):
+                s.log(path, shape, static=True)
 
 
 def _seconds_to_ns(t_s: np.ndarray) -> np.ndarray:
@@ -561,3 +492,11 @@ def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRec
     if path is None:
         return NullRecorder()
     return RerunRecorder(path, run_name=run_name, **options)
+
+
+# The moved names (sink, documents, geometry) stay importable from here, as before the split.
+__all__ = [
+    "DECK_GRID_M", "FLOW_RANGE_SKIP_S", "RECORDED_IMAGE_HZ", "TRAJECTORY_SEGMENT_STEPS", "NullRecorder",
+    "RecorderClosedError", "RecordingWriteError", "RerunRecorder", "image_every_for", "import_libraries",
+    "make_recorder", "metrics_markdown",
+]
