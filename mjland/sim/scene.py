@@ -34,6 +34,7 @@ from mjland.config import Config, resolve_path
 from mjland.errors import InputError
 from mjland.interfaces import SceneLayout
 from mjland.sim import at_sea
+from mjland.sim.deck_contact import TiltedDeck, TipGeometry, deck_contact
 from mjland.sim.deck_texture import deck_texture_for
 from mjland.sim.deck_tilt import DeckTiltServos
 from mjland.sim.ground_effect import RotorGeometry, make_factor_function
@@ -162,12 +163,8 @@ class Scene(SceneTruth):
         self._ff_mass = self._deck_mass + (m.opt.timestep * self._servo_kv if implicit else 0.0)
         self._foot_radius = float(m.geom_size[self._feet[0], 0])
         self._foot_pos_body = m.geom_pos[self._feet].copy()
-        # Tip-over geometry: the feet's support rectangle (half sides) and the centre of mass
-        # height above the feet's contact points, body axes.
-        feet = self._foot_pos_body
-        self._support_half_m = (float(np.abs(feet[:, 0]).min()), float(np.abs(feet[:, 1]).min()))
-        com = m.body_ipos[self._quad]
-        self._com_above_feet_m = float(com[2] - (feet[:, 2].min() - self._foot_radius))
+        # For the tip-over prediction at first contact (mjland.sim.deck_contact).
+        self._tip = TipGeometry.from_feet(self._foot_pos_body, self._foot_radius, m.body_ipos[self._quad][2])
         self._dt = float(m.opt.timestep)
         w = mujoco.mjtWarning
         self._warn_bad = [int(w.mjWARN_BADQPOS), int(w.mjWARN_BADQVEL), int(w.mjWARN_BADQACC)]
@@ -409,8 +406,7 @@ class Scene(SceneTruth):
         for g1, g2 in d.contact.geom[: d.ncon]:
             if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet):
                 self._touchdown_time_s = float(d.time)
-                vertical = -float(d.qvel[self._free_dof + 2] - d.qvel[self._heave_dof])
-                self._contact = self._deck_contact(d, vertical)
+                self._contact = self._deck_contact(d)
                 self._touchdown_speed = self._contact["touchdown_normal_speed_mps"]
                 return
 
@@ -424,54 +420,17 @@ class Scene(SceneTruth):
         """The deck-relative touchdown figures at first foot-deck contact (None before it)."""
         return None if self._contact is None else dict(self._contact)
 
-    def _deck_contact(self, d: mujoco.MjData, vertical_speed: float) -> dict:
-        """Touchdown relative to the deck: speed along its normal, tilt, offset from its centre, tip-over.
-
-        With the default (flat, heaving) deck the normal speed is the vertical closing speed,
-        the same expression as before. Tip-over: the vehicle, pivoting about the foot edge
-        ahead of its motion over the deck, tips if the angular momentum about that edge
-        carries the centre of mass over it (point-mass toppling, docs/at_sea.md), or if it
-        touches tilted past that edge's angle.
-        """
+    def _deck_contact(self, d: mujoco.MjData) -> dict:
+        """The touchdown figures relative to the deck (``mjland.sim.deck_contact``) at this substep."""
         q = self._quad_xpos.tolist()
-        s = self._deck_xpos.tolist()
         f = self._free_dof
-        v = d.qvel[f : f + 3].tolist()
-        r = self._quad_xmat.tolist()
-        if self._tilt is None:
-            n = (0.0, 0.0, 1.0)
-            normal_speed = vertical_speed
-            rel = (v[0], v[1], v[2] - float(d.qvel[self._heave_dof]))
-            offset = math.hypot(q[0] - s[0], q[1] - s[1])
-            deck_tilt = 0.0
-        else:
-            n = self.deck_normal
-            pv = self._deck_point_velocity(q)
-            rel = (v[0] - pv[0], v[1] - pv[1], v[2] - pv[2])
-            normal_speed = -(rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2])
-            dq = (q[0] - s[0], q[1] - s[1], q[2] - s[2])
-            along = dq[0] * n[0] + dq[1] * n[1] + dq[2] * n[2]
-            offset = math.sqrt(max(sum(x * x for x in dq) - along * along, 0.0))
-            deck_tilt = self.deck_tilt_deg
-        cos_rel = r[2] * n[0] + r[5] * n[1] + r[8] * n[2]  # body z . deck normal
-        tilt_rel = math.degrees(math.acos(min(1.0, max(-1.0, cos_rel))))
-        vb = (r[0] * rel[0] + r[3] * rel[1] + r[6] * rel[2], r[1] * rel[0] + r[4] * rel[1] + r[7] * rel[2])
-        g = float(-self.model.opt.gravity[2])
-        hc = self._com_above_feet_m
-        tipped = False
-        for speed, a in ((vb[0], self._support_half_m[0]), (vb[1], self._support_half_m[1])):
-            arm = math.hypot(a, hc)
-            if 0.5 * (speed * hc / arm) ** 2 > g * (arm - hc) or tilt_rel > math.degrees(math.atan2(a, hc)):
-                tipped = True
-        return {
-            "touchdown_normal_speed_mps": float(normal_speed),
-            "touchdown_vertical_speed_mps": float(vertical_speed),
-            "touchdown_lateral_speed_mps": float(math.hypot(vb[0], vb[1])),
-            "deck_tilt_at_contact_deg": float(deck_tilt),
-            "vehicle_tilt_to_deck_deg": float(tilt_rel),
-            "touchdown_offset_m": float(offset),
-            "tipped_on_deck": tipped,
-        }
+        tilted = None
+        if self._tilt is not None:
+            tilted = TiltedDeck(self.deck_normal, self._deck_point_velocity(q), self.deck_tilt_deg)
+        return deck_contact(
+            q, d.qvel[f : f + 3].tolist(), self._quad_xmat.tolist(), self._deck_xpos.tolist(),
+            float(d.qvel[self._heave_dof]), float(-self.model.opt.gravity[2]), self._tip, tilted,
+        )
 
     def _check_end(self) -> str | None:
         q = self._qpos
