@@ -10,7 +10,9 @@ beside ``path`` (created at the start), renamed to ``path`` by ``close()``: so a
 ``path`` is always a whole recording. On a write error (a full disk) the recording stops
 (later steps are dropped), and ``close()`` removes the partial file and raises
 ``RecordingWriteError``; the landing itself goes on.
-Entity paths and series styles are in ``mjland.recording.entities``.
+Entity paths and series styles are in ``mjland.recording.entities``, the configuration and
+metrics text in ``mjland.recording.documents``, the vehicle's and deck's shapes in
+``mjland.recording.geometry``.
 """
 
 from __future__ import annotations
