@@ -52,7 +52,12 @@ def test_local_backend_matches_one_by_one(tmp_path, one_by_one):
     assert (tmp_path / "s" / "summary.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+# Ray's tests share one test worker (pytest-xdist): one local Ray cluster on the machine at a time.
+RAY_GROUP = pytest.mark.xdist_group("ray")
+
+
 @pytest.mark.slow
+@RAY_GROUP
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="the ray extra is not installed")
 def test_ray_backend_matches_one_by_one(tmp_path, one_by_one):
     rows = run_sweep(SweepSpec(**SMALL), tmp_path / "r", backend="ray", workers=2, progress=False)
@@ -204,7 +209,8 @@ KILL_N = 16
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the processes left from /proc")
 @pytest.mark.parametrize(
     ("backend", "sig"),
-    [("local", "SIGKILL"), ("local", "SIGTERM"), ("local", "SIGINT"), ("ray", "SIGKILL"), ("ray", "SIGTERM")],
+    [("local", "SIGKILL"), ("local", "SIGTERM"), ("local", "SIGINT"),
+     pytest.param("ray", "SIGKILL", marks=RAY_GROUP), pytest.param("ray", "SIGTERM", marks=RAY_GROUP)],
 )
 def test_killing_the_sweep_leaves_no_worker_and_it_resumes_from_a_damaged_state_file(tmp_path, backend, sig):
     if backend == "ray" and importlib.util.find_spec("ray") is None:
