@@ -121,11 +121,12 @@ def test_sigint_leaves_valid_recording_and_interrupted_metrics(tmp_path):
     while time.monotonic() < deadline and not rrd_parts():
         time.sleep(0.05)
     time.sleep(1.5)  # let it fly a while
+    assert proc.poll() is None, "the landing ended before the signal could reach it"
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert "Traceback" not in stderr, stderr
     m = json.loads((out / "metrics.json").read_text())
-    assert m["outcome"] == "interrupted"
+    assert m["outcome"] == "interrupted", (m["outcome"], m["sim_time_s"], stderr[-2000:])
     assert m["iterations"] > 0
     _verify(out / "recording.rrd")
 
