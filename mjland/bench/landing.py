@@ -24,14 +24,15 @@ from pathlib import Path
 _CHILD = r"""
 import json, sys, time
 import mjland
-from mjland.config import Config
+from mjland.config import Config, merge_overrides
 from mjland.landing import land
 sensor, record, out = sys.argv[1], sys.argv[2] == "1", sys.argv[3]
 extra = json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}
-cfg = Config().with_overrides({"sensor": {"kind": sensor}, **extra})  # the default landing, no preset
+# Key by key: a condition's own [sensor] table must not drop the sensor's kind.
+cfg = Config().with_overrides(merge_overrides({"sensor": {"kind": sensor}}, extra))  # no preset
 r = land(cfg, out_dir=out, record=record)
 m = r.metrics
-print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"],
+print(json.dumps({"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"], "sensor": cfg.sensor.kind,
                   "outcome": m["outcome"], "touchdown_speed_mps": m["touchdown_speed_mps"]}))
 """
 
@@ -55,6 +56,8 @@ def cold_landing(sensor: str, record: bool, overrides: dict | None = None) -> di
         )
         peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         res = json.loads(proc.stdout.strip().splitlines()[-1])
+        if res["sensor"] != sensor:  # a figure for one sensor must never come from the other
+            raise RuntimeError(f"bench landing asked for the {sensor} sensor but flew {res['sensor']}")
         rrd = out / "recording.rrd"
         res["recording_mb"] = rrd.stat().st_size / 1e6 if rrd.exists() else None
         # RUSAGE_CHILDREN reports the largest child so far; only trust a new maximum.
