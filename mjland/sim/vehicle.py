@@ -148,7 +148,7 @@ class InnerLoop:
         if keep is not None:  # invert the modelled lag over one period
             model = self.motor_model
             for i, (t, a) in enumerate(zip(out, model, strict=True)):
-                c = min(max(a + (t - a) / (1.0 - keep), 0.0), t_max)
-                out[i] = c
-                model[i] = c + (a - c) * keep
+                cmd = min(max(a + (t - a) / (1.0 - keep), 0.0), t_max)
+                out[i] = cmd
+                model[i] = cmd + (a - cmd) * keep
         return out

@@ -151,7 +151,7 @@ class CameraEffects:
         p = self.params
         if not p.enabled:
             return frame
-        img = frame.astype(np.float32)
+        img: np.ndarray = frame.astype(np.float32)
         gain, offset = self.lighting(t_s)
         changed = gain != 1.0 or offset != 0.0
         if changed:

@@ -413,13 +413,13 @@ class KeyframeFlow:
         rays1 = k.rays(key_px)
         rays2 = k.rays(cur_px) @ tr.rot  # rows of R^T x2: derotated into keyframe axes
         derot_px = k.pixels(rays2)
-        _, mask = cv2.estimateAffinePartial2D(
+        _, found = cv2.estimateAffinePartial2D(
             key_px.astype(np.float32), derot_px.astype(np.float32),
             method=cv2.RANSAC, ransacReprojThreshold=p.ransac_px, maxIters=200, confidence=0.99,
         )
-        if mask is None:
+        if found is None:
             return None, "robust similarity fit failed"
-        mask = mask.reshape(-1).astype(bool)
+        mask: np.ndarray = np.asarray(found).reshape(-1).astype(bool)
         if mask.sum() < p.min_inliers or mask.mean() < p.min_inlier_fraction:
             return None, f"tracks do not fit one motion ({int(mask.sum())}/{len(mask)} inliers)"
         fit_rot = (self._last_gyro is None) if p.fit_rotation is None else p.fit_rotation
