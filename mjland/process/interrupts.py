@@ -1,5 +1,8 @@
 """SIGINT and SIGTERM during a landing: finish the step, end the run as "interrupted", write it all.
 
+(``raising_on_signals`` is the blunt form for code that holds no step to finish: a sweep's
+parent, a replay server; each signal raises at once so ``finally`` blocks run.)
+
 ``stop_requests()`` swaps in a handler that only sets a flag, which the loop reads once
 per control step: the step in progress finishes, so the recorder's buffers, the
 trajectory and the metrics stay consistent (a KeyboardInterrupt raised between any
@@ -51,4 +54,31 @@ def stop_requests(enabled: bool = True) -> Iterator[StopRequest]:
             signal.signal(s, handler if handler is not None else signal.SIG_DFL)
 
 
-__all__ = ["StopRequest", "stop_requests"]
+@contextmanager
+def raising_on_signals(exception: type[BaseException] = KeyboardInterrupt) -> Iterator[None]:
+    """Within the block SIGINT, SIGTERM and SIGHUP raise ``exception(signal name)`` in the main thread.
+
+    An ignored SIGINT or SIGHUP stays ignored (``nohup``, a backgrounded job); SIGTERM always
+    raises. Elsewhere than the main thread nothing is installed.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _raise(signum: int, frame) -> None:
+        raise exception(signal.Signals(signum).name)
+
+    previous = {}
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is None or (sig != signal.SIGTERM and signal.getsignal(sig) == signal.SIG_IGN):
+            continue
+        previous[sig] = signal.signal(sig, _raise)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+
+
+__all__ = ["StopRequest", "raising_on_signals", "stop_requests"]

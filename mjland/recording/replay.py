@@ -6,19 +6,16 @@ import errno
 import ipaddress
 import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 import urllib.parse
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 from mjland.errors import InputError
+from mjland.process.interrupts import raising_on_signals
 from mjland.process.lifeline import tied_command
 
 RECORDING_NAME = "recording.rrd"
@@ -195,7 +192,7 @@ def replay(
             "replay: no display (DISPLAY and WAYLAND_DISPLAY unset) for the native viewer; "
             "use --web and open the printed URL in a browser"
         )
-    with _stop_on_signals():
+    with raising_on_signals(_StopSignal):
         proc = subprocess.Popen(tied_command([*rerun_cli(), str(rrd)]))
         try:
             return proc.wait()
@@ -210,7 +207,7 @@ def _serve_web(rrd: Path, *, bind: str, port: int | None) -> int:
     host = "127.0.0.1" if wildcard else bind
     env = dict(os.environ)
     env.setdefault("RUST_LOG", "warn")  # rerun's INFO lines would bury the URL we print
-    with _stop_on_signals():
+    with raising_on_signals(_StopSignal):
         try:
             # Ports we picked may be taken before rerun binds them: then pick again.
             for _ in range(1 if port else _START_ATTEMPTS):
@@ -308,29 +305,6 @@ def _accepts(host: str, port: int) -> bool:
 
 class _StopSignal(BaseException):
     """SIGTERM or SIGHUP (or SIGINT) asked mjland to stop: unwinds like Ctrl-C."""
-
-
-@contextmanager
-def _stop_on_signals() -> Iterator[None]:
-    """Within the block SIGINT, SIGTERM and SIGHUP unwind the main thread (so ``finally`` runs)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {}
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is None or (sig != signal.SIGTERM and signal.getsignal(sig) == signal.SIG_IGN):
-            continue
-        previous[sig] = signal.signal(sig, _raise_stop)
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
-
-
-def _raise_stop(signum, frame) -> None:
-    raise _StopSignal(signal.Signals(signum).name)
 
 
 def _stop(proc: subprocess.Popen) -> None:

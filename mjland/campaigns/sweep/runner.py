@@ -31,7 +31,6 @@ import json
 import os
 import signal
 import sys
-import threading
 import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -40,6 +39,7 @@ from pathlib import Path
 from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
 from mjland.config import Config
 from mjland.errors import InputError
+from mjland.process.interrupts import raising_on_signals
 from mjland.results.metrics import METRIC_KEYS, is_soft
 from mjland.results.rundir import prepare_run_dir, write_atomic, write_json_atomic
 
@@ -321,38 +321,12 @@ def _ray_results(jobs, address: str | None, workers: int) -> Iterator[Iterator[d
             watchdog.close()
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt(signal.Signals(signum).name)
-
-
-@contextmanager
-def _signals_interrupt() -> Iterator[None]:
-    """Within the block SIGINT, SIGTERM and SIGHUP raise KeyboardInterrupt in the main thread.
-
-    Set after a backend starts, which may install its own; an ignored SIGINT/SIGHUP stays so.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {}
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is None or (sig != signal.SIGTERM and signal.getsignal(sig) == signal.SIG_IGN):
-            continue
-        previous[sig] = signal.signal(sig, _interrupt)
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
-
-
 def run_sweep(spec: SweepSpec, out: Path, *, backend: str = "local", workers: int = 0,
               ray_address: str | None = None, progress: bool | None = None) -> list[dict]:
     """Run every landing of ``spec`` not yet finished in ``out``; returns all rows by id."""
     if backend not in ("local", "ray"):
         raise SweepError(f"backend: got {backend!r}; allowed: 'local', 'ray'")
-    with _signals_interrupt():
+    with raising_on_signals():
         return _run(spec, out, backend, workers, ray_address, progress)
 
 
@@ -383,7 +357,7 @@ def _run(spec: SweepSpec, out: Path, backend: str, workers: int, ray_address: st
                    disable=None if progress is None else not progress)  # fmt: skip
         try:
             # The handlers again once the backend runs: Ray installs its own on start.
-            with backend_results as results, _signals_interrupt():
+            with backend_results as results, raising_on_signals():
                 for row in results:
                     if CONFIG_ERROR in row:
                         raise SweepError(
