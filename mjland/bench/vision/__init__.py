@@ -1,17 +1,7 @@
 """`mjland bench vision`: flow accuracy (SNR, lag) and estimator cost per frame, per estimator.
 
-The descents (docs/vision.md): the camera over the heaving deck (default
-sum-of-sines profile), posed kinematically (``PosedScene``) so the true
-``x = hdot / h`` is exact, and with MuJoCo's gyro and accelerometer reading that
-motion (``mj_inverse`` with the posed accelerations).
-
-- ``standard``: Table I's start, 5 m climbing at +1 m/s (x = +0.2), then x relaxes
-  to -0.3 with a 0.5 s time constant (as the closed loop brakes) and stays there to
-  0.2 m. The entry makes the lag well defined: on a constant x no delay can be seen.
-- ``disturbed``: ``x(t) = -0.3 + 0.05 sin(2 pi 0.3 t)`` from 5 m to 0.2 m, lateral
-  motion up to 0.3 m/s, a 2 deg / 1.5 deg roll/pitch wobble at 0.8 / 0.5 Hz and a
-  0.05 rad/s yaw, faded in over the first second from rest (a real vehicle's
-  attitude estimate starts from a known state): derotation, attitude and lag count.
+The descents, ``standard`` and ``disturbed``, are described in ``mjland.bench.vision.descents``
+(and docs/vision.md).
 
 Every frame from t = 0 on is scored, an invalid frame at its held value; the
 estimator sees ``warmup_frames`` frames before (a sensor runs before the descent).

@@ -11,6 +11,7 @@ motion (``mj_inverse`` with the posed accelerations).
 - ``disturbed``: ``x(t) = -0.3 + 0.05 sin(2 pi 0.3 t)`` from 5 m to 0.2 m, lateral
   motion up to 0.3 m/s, a 2 deg / 1.5 deg roll/pitch wobble at 0.8 / 0.5 Hz and a
   0.05 rad/s yaw, faded in over the first second from rest (a real vehicle's
+  attitude estimate starts from a known state): derotation, attitude and lag count.
 """
 
 from __future__ import annotations
