@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
+from recordings import verify_rrd
 
 from mjland.cli import main
 from mjland.results.rundir import RUN_FILES
@@ -26,14 +27,6 @@ from mjland.results.rundir import RUN_FILES
 LONG_NAME = "a" * 300
 
 
-def _rerun_exe() -> str:
-    exe = Path(sys.executable).with_name("rerun")
-    return str(exe) if exe.exists() else (shutil.which("rerun") or "rerun")
-
-
-def _verify(rrd: Path) -> None:
-    r = subprocess.run([_rerun_exe(), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, f"rerun rrd verify failed: {r.stdout}\n{r.stderr}"
 
 
 def _partials(root: Path) -> list[Path]:
@@ -284,7 +277,7 @@ def test_full_disk_at_the_metrics_keeps_the_finished_recording(cli, tmp_path, mo
     run = tmp_path / "run"
     assert not _complete_runs(tmp_path) and not _partials(tmp_path)
     assert {p.name for p in run.iterdir()} == {"config.toml", "recording.rrd", "trajectory.npz"}
-    _verify(run / "recording.rrd")
+    verify_rrd(run / "recording.rrd")
 
 
 def test_read_only_disk_is_one_line_exit_1(cli, tmp_path, monkeypatch):
@@ -379,7 +372,7 @@ def test_signal_mid_run_ends_interrupted_with_a_valid_run_folder(tmp_path, sig, 
     m = json.loads((out / "metrics.json").read_text())
     assert m["outcome"] == "interrupted" and 0 < m["iterations"] < 60000
     assert not _partials(tmp_path)
-    _verify(out / "recording.rrd")
+    verify_rrd(out / "recording.rrd")
 
 
 def test_previous_signal_handlers_are_restored(tmp_path):

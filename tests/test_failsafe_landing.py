@@ -2,13 +2,11 @@
 
 import json
 import math
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from recordings import verify_rrd
 
 from mjland.config import Config
 from mjland.config.presets import load_preset
@@ -20,14 +18,6 @@ from mjland.vision.measurement import FlowMeasurement
 MAX_IMPACT_MPS = 0.5  # the bar: never meet the deck faster than this while blind
 
 
-def _rerun_exe() -> str:
-    exe = Path(sys.executable).with_name("rerun")
-    return str(exe) if exe.exists() else (shutil.which("rerun") or "rerun")
-
-
-def _verify(rrd: Path) -> None:
-    r = subprocess.run([_rerun_exe(), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, f"rerun rrd verify failed: {r.stdout}\n{r.stderr}"
 
 
 class DeadBetween:
@@ -108,7 +98,7 @@ def test_synthetic_sensor_dead_from_mid_descent_stops_and_ends_sensor_lost(monke
     assert traj["hdot_rel_mps"][-1] > 0.0, "the descent was not stopped"
     assert int(traj["failsafe_engaged"].sum()) == round(m["failsafe_time_s"] / 0.01)
     assert json.loads((out / "metrics.json").read_text()) == m
-    _verify(out / "recording.rrd")
+    verify_rrd(out / "recording.rrd")
     flags, texts = _recorded_failsafe(out / "recording.rrd")
     assert sum(flags) == traj["failsafe_engaged"].sum()
     assert any(t.startswith("failsafe engaged") for t in texts)
@@ -184,7 +174,7 @@ def test_vision_frames_lost_mid_descent_never_hit_the_deck(frames_fail_from, tmp
     assert speed is None or speed <= MAX_IMPACT_MPS, speed
     assert m["invalid_frames"] >= 0.9 * m["longest_sensor_gap_s"] / 0.01
     assert m["failsafe_engagements"] == 1
-    _verify(out / "recording.rrd")
+    verify_rrd(out / "recording.rrd")
 
 
 @pytest.mark.render

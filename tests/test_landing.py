@@ -2,15 +2,14 @@
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from recordings import verify_rrd
 from tolerances import ROUNDING
 
 from mjland.config import Config, load_toml
@@ -20,14 +19,6 @@ from mjland.results.metrics import METRIC_KEYS, terminal_index
 TIMING = {"wall_time_s", "compute_time_per_iteration_s", "controller_time_median_s"}
 
 
-def _rerun_exe() -> str:
-    exe = Path(sys.executable).with_name("rerun")
-    return str(exe) if exe.exists() else (shutil.which("rerun") or "rerun")
-
-
-def _verify(rrd: Path) -> None:
-    r = subprocess.run([_rerun_exe(), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, f"rerun rrd verify failed: {r.stdout}\n{r.stderr}"
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +58,7 @@ def test_run_folder_is_complete_and_the_recording_verifies(paper_landing):
     assert {"metrics.json", "config.toml", "recording.rrd", "trajectory.npz"} <= files
     assert json.loads((out / "metrics.json").read_text()) == paper_landing.metrics
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
-    _verify(out / "recording.rrd")
+    verify_rrd(out / "recording.rrd")
 
 
 def test_rerun_from_config_toml_reproduces_metrics(paper_landing, tmp_path):
@@ -102,7 +93,7 @@ def test_vision_etac_default_configuration_lands_softly_on_target(tmp_path):
     assert m["touchdown_speed_mps"] == pytest.approx(0.040, abs=0.01), m["touchdown_speed_mps"]
     assert m["rmse_flow_last4s"] <= 0.003, m["rmse_flow_last4s"]
     assert m["rebound_m"] < 0.01 and m["solver_faults"] == 0, m
-    _verify(tmp_path / "v" / "recording.rrd")
+    verify_rrd(tmp_path / "v" / "recording.rrd")
 
 
 @pytest.mark.slow
@@ -128,7 +119,7 @@ def test_sigint_leaves_valid_recording_and_interrupted_metrics(tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert m["outcome"] == "interrupted", (m["outcome"], m["sim_time_s"], stderr[-2000:])
     assert m["iterations"] > 0
-    _verify(out / "recording.rrd")
+    verify_rrd(out / "recording.rrd")
 
 
 def test_a_physics_fault_carries_its_reason_into_the_metrics(monkeypatch, tmp_path):
