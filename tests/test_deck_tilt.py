@@ -9,6 +9,7 @@ from tolerances import ROUNDING
 
 from mjland.config import Config, resolve_path
 from mjland.sim.deck_tilt import DeckTiltServos, add_deck_tilt, set_deck_rest_height
+from mjland.sim.model_file import flatten_file_textures
 from mjland.sim.sea import named_sea_state
 
 MODEL = str(resolve_path(Config().scene.model_path))
@@ -16,13 +17,7 @@ MODEL = str(resolve_path(Config().scene.model_path))
 
 def _spec(textures: bool = False) -> mujoco.MjSpec:
     spec = mujoco.MjSpec.from_file(MODEL)
-    if not textures:
-        for tex in spec.textures:
-            if tex.file:
-                tex.file = ""
-                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
-                tex.width = tex.height = 8
-    return spec
+    return spec if textures else flatten_file_textures(spec)
 
 
 def _physics_arrays(m: mujoco.MjModel) -> dict:

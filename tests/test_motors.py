@@ -8,6 +8,7 @@ import pytest
 from tolerances import FORMULA, ROUNDING
 
 from mjland.config import Config, resolve_path
+from mjland.sim.model_file import flatten_file_textures
 from mjland.sim.motors import ROTOR_ACTUATORS, add_motor_lag, settle_motors
 from mjland.sim.vehicle_variation import VehicleVariation, apply_mass_scale, draw_variation
 
@@ -15,13 +16,7 @@ MODEL = str(resolve_path(Config().scene.model_path))
 
 
 def _spec() -> mujoco.MjSpec:
-    spec = mujoco.MjSpec.from_file(MODEL)
-    for tex in spec.textures:
-        if tex.file:
-            tex.file = ""
-            tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
-            tex.width = tex.height = 8
-    return spec
+    return flatten_file_textures(mujoco.MjSpec.from_file(MODEL))
 
 
 def _rotors(m):

@@ -32,18 +32,13 @@ def bench_disturbances(repeats: int = 15, steps: int = 400) -> dict:
     from mjland.config import Config, resolve_path
     from mjland.sim.deck_tilt import DeckTiltServos, add_deck_tilt
     from mjland.sim.imu import MPU6000, ImuNoise
+    from mjland.sim.model_file import flatten_file_textures
     from mjland.sim.motors import add_motor_lag
     from mjland.sim.sea import named_sea_state
     from mjland.sim.wind import QUADROTOR_DRAG, DrydenTurbulence, WindField, dryden_low_altitude
 
     def spec():
-        s = mujoco.MjSpec.from_file(str(resolve_path(Config().scene.model_path)))
-        for tex in s.textures:
-            if tex.file:
-                tex.file = ""
-                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
-                tex.width = tex.height = 8
-        return s
+        return flatten_file_textures(mujoco.MjSpec.from_file(str(resolve_path(Config().scene.model_path))))
 
     base = spec().compile()
     edited = spec()

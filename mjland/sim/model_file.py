@@ -64,11 +64,8 @@ def load_model(
         if textures and deck_texture is None and edit is None:
             return mujoco.MjModel.from_xml_path(str(p))
         spec = mujoco.MjSpec.from_file(str(p))
-        for tex in spec.textures:
-            if not textures and tex.file:
-                tex.file = ""
-                tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
-                tex.width = tex.height = 8
+        if not textures:
+            flatten_file_textures(spec)
         if textures and deck_texture is not None:
             _set_deck_texture(spec, p, deck_texture)
         if edit is not None:
@@ -76,6 +73,16 @@ def load_model(
         return spec.compile()
     except ValueError as exc:
         raise SceneModelError(f"scene.model_path: could not load MJCF model {p}: {exc}") from None
+
+
+def flatten_file_textures(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    """Swap every texture read from a file for an 8 x 8 flat builtin (physics unchanged); returns ``spec``."""
+    for tex in spec.textures:
+        if tex.file:
+            tex.file = ""
+            tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
+            tex.width = tex.height = 8
+    return spec
 
 
 def _set_deck_texture(spec: mujoco.MjSpec, path: Path, image: np.ndarray) -> None:
