@@ -102,7 +102,10 @@ def test_sigint_leaves_valid_recording_and_interrupted_metrics(tmp_path):
     out = tmp_path / "int"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "mjland", "land", "--sensor", "vision", "--out", str(out)],
+        # A slow descent (x_ref -0.1: about 45 s of flight, past the 40 s limit) so the landing
+        # cannot end between the check below and the signal on a fast or a loaded host.
+        [sys.executable, "-m", "mjland", "land", "--sensor", "vision", "--set", "run.x_ref=-0.1",
+         "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
     )
     deadline = time.monotonic() + 120
