@@ -27,8 +27,6 @@ from mjland.results.rundir import RUN_FILES
 LONG_NAME = "a" * 300
 
 
-
-
 def _partials(root: Path) -> list[Path]:
     return [p for p in root.rglob("*") if p.name.endswith((".part", ".tmp"))]
 

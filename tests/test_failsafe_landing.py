@@ -18,8 +18,6 @@ from mjland.vision.measurement import FlowMeasurement
 MAX_IMPACT_MPS = 0.5  # the issue's bar: never meet the deck faster than this while blind
 
 
-
-
 class DeadBetween:
     """Wraps a sensor: from ``t_from`` to ``t_to`` (sim s) it returns its last value, invalid."""
 

@@ -19,8 +19,6 @@ from mjland.results.metrics import METRIC_KEYS, terminal_index
 TIMING = {"wall_time_s", "compute_time_per_iteration_s", "controller_time_median_s"}
 
 
-
-
 @pytest.fixture(scope="module")
 def paper_landing(tmp_path_factory):
     out = tmp_path_factory.mktemp("land") / "etac-synthetic"

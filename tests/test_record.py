@@ -9,11 +9,11 @@ import time
 
 import numpy as np
 import pytest
+from recordings import verify_rrd
 
 from mjland.interfaces import StepRecord
 from mjland.recording import entities
 from mjland.recording.recorder import NullRecorder, RecorderClosedError, RerunRecorder, make_recorder
-from mjland.recording.replay import rerun_cli
 
 DT_S = 0.01
 FRAME_HW = (48, 64)
@@ -57,12 +57,6 @@ def write_recording(path, steps, **options):
             rec.log_step(s)
     finally:
         rec.close()
-
-
-def rrd_verify(path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [*rerun_cli(), "rrd", "verify", str(path)], capture_output=True, text=True, timeout=60
-    )
 
 
 def read_chunks(path) -> dict[str, list]:
@@ -117,8 +111,7 @@ def recording(tmp_path_factory, steps, layout):
 
 
 def test_rrd_verify_passes(recording):
-    res = rrd_verify(recording)
-    assert res.returncode == 0, res.stdout + res.stderr
+    verify_rrd(recording)
 
 
 def test_recording_holds_every_design_entity(recording):
@@ -232,7 +225,7 @@ def test_run_name_and_metrics_as_properties(tmp_path, steps):
     assert lines[0] == "first model adaptation (the Koopman model updated from the window)"
     assert [v[0] for v in column(log, "TextLog:text")][-2:] == [
         "touchdown at 0.040 m/s relative to the deck (soft)", "outcome: touchdown; soft"]  # fmt: skip
-    assert rrd_verify(path).returncode == 0
+    verify_rrd(path)
 
 
 def test_close_mid_run_leaves_verifiable_file(tmp_path, steps):
@@ -246,7 +239,7 @@ def test_close_mid_run_leaves_verifiable_file(tmp_path, steps):
     rec.close()
     rec.close()  # idempotent
     assert path.exists() and not part.exists()
-    assert rrd_verify(path).returncode == 0
+    verify_rrd(path)
     assert len(times_ns(read_chunks(path)[entities.FLOW_TRUE])) == 37
     with pytest.raises(RecorderClosedError):
         rec.log_step(steps[37])
@@ -287,7 +280,7 @@ def test_sigint_mid_run_leaves_verifiable_file(tmp_path):
             proc.wait()
     assert proc.returncode != 0  # it was interrupted, not finished
     assert path.exists()
-    assert rrd_verify(path).returncode == 0
+    verify_rrd(path)
     assert len(times_ns(read_chunks(path)[entities.FLOW_MEASURED])) >= 150
 
 
@@ -309,7 +302,7 @@ def test_steps_without_frames_have_no_images(tmp_path):
     chunks = read_chunks(path)
     assert times_ns(chunks.get(entities.CAMERA_IMAGE, [])) == []
     assert len(times_ns(chunks[entities.HEIGHT_ABOVE_DECK])) == 20
-    assert rrd_verify(path).returncode == 0
+    verify_rrd(path)
 
 
 @pytest.mark.parametrize(
