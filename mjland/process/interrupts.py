@@ -1,7 +1,4 @@
-"""SIGINT and SIGTERM during a landing: finish the step, end the run as "interrupted", write it all.
-
-(``raising_on_signals`` is the blunt form for code that holds no step to finish: a sweep's
-parent, a replay server; each signal raises at once so ``finally`` blocks run.)
+"""Signals that stop mjland: a landing finishes its step, other work unwinds at once.
 
 ``stop_requests()`` swaps in a handler that only sets a flag, which the loop reads once
 per control step: the step in progress finishes, so the recorder's buffers, the
@@ -10,6 +7,9 @@ two bytecodes could not promise that). A second signal raises KeyboardInterrupt 
 once, for a user who will not wait. The previous handlers are restored on exit.
 Handlers can only be set from the main thread; elsewhere the flag never rises and
 Ctrl-C stays Python's KeyboardInterrupt.
+
+``raising_on_signals()`` is the blunt form for code that holds no step to finish (a sweep's
+parent, a replay server): SIGINT, SIGTERM and SIGHUP raise at once, so ``finally`` blocks run.
 """
 
 from __future__ import annotations
@@ -41,17 +41,11 @@ class StopRequest:
 def stop_requests(enabled: bool = True) -> Iterator[StopRequest]:
     """Within the block, SIGINT and SIGTERM set the yielded flag instead of stopping the process."""
     stop = StopRequest()
-    if not enabled or threading.current_thread() is not threading.main_thread():
+    if not enabled:
         yield stop
         return
-    previous = {s: signal.getsignal(s) for s in SIGNALS}
-    try:
-        for s in SIGNALS:
-            signal.signal(s, stop._handle)
+    with _handlers(SIGNALS, stop._handle):
         yield stop
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
 
 
 @contextmanager
@@ -61,24 +55,34 @@ def raising_on_signals(exception: type[BaseException] = KeyboardInterrupt) -> It
     An ignored SIGINT or SIGHUP stays ignored (``nohup``, a backgrounded job); SIGTERM always
     raises. Elsewhere than the main thread nothing is installed.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
 
     def _raise(signum: int, frame) -> None:
         raise exception(signal.Signals(signum).name)
 
+    wanted = [getattr(signal, name, None) for name in ("SIGINT", "SIGTERM", "SIGHUP")]
+    kept = [sig for sig in wanted if sig is not None
+            and (sig == signal.SIGTERM or signal.getsignal(sig) != signal.SIG_IGN)]  # fmt: skip
+    with _handlers(kept, _raise):
+        yield
+
+
+@contextmanager
+def _handlers(signals, handler) -> Iterator[None]:
+    """``handler`` for each of ``signals`` within the block, the previous ones restored after.
+
+    Only the main thread may set handlers: elsewhere nothing is installed.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     previous = {}
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is None or (sig != signal.SIGTERM and signal.getsignal(sig) == signal.SIG_IGN):
-            continue
-        previous[sig] = signal.signal(sig, _raise)
     try:
+        for sig in signals:
+            previous[sig] = signal.signal(sig, handler)
         yield
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        for sig, old in previous.items():
+            signal.signal(sig, old if old is not None else signal.SIG_DFL)
 
 
 __all__ = ["StopRequest", "raising_on_signals", "stop_requests"]
