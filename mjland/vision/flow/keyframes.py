@@ -1,17 +1,6 @@
-"""Optic flow ``x = hdot / h`` and ventral flows from camera frames; pure (OpenCV, no mujoco).
+"""``KeyframeFlow``: the keyframe tracker that turns frames into ``x = hdot / h`` and ventral flows.
 
-Method (docs/vision.md): a keyframe is held for several frames; its features are
-tracked into every new frame (no drift accumulates within a keyframe), from the
-keyframe warped by the predicted motion (LK then compares patches of one scale);
-the gyro-derotated correspondences are fitted robustly by the plane-induced
-homography (``mjland.vision.plane_motion``), which gives the height ratio
-``h / h_key`` exactly; each frame's ratios are exposed as ``observations`` for a
-filter. Chaining keyframes gives a low-noise log-height track ``L(t) = log h``; a new
-keyframe runs beside the old one for ``handover_frames`` before it takes over,
-its offset in ``L`` averaged over the overlap (young keyframes are biased);
-``x = dL/dt`` and the ventral flows are the derivatives, at the newest frame, of a
-least-squares parabola through the last ``slope_window`` samples (no lag for a
-linearly varying rate). Only past frames are used: the estimate is causal.
+The method is described in the package docstring (``mjland.vision.flow``) and docs/vision.md.
 """
 
 from __future__ import annotations
@@ -19,122 +8,21 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from functools import partial
 from typing import Any
 
 import cv2
 import numpy as np
 
-from mjland.config import SensorConfig
 from mjland.config.choices import FLOW_METHODS as METHODS
+from mjland.vision.flow.frames import frame_problem, to_gray
+from mjland.vision.flow.params import FlowParams, KeyframeObservation
+from mjland.vision.flow.slope import causal_slope
 from mjland.vision.intrinsics import Intrinsics
 from mjland.vision.matchers import DISMatcher, ECCMatcher, LucasKanadeMatcher, MatchFailedError
 from mjland.vision.measurement import FlowMeasurement
 from mjland.vision.plane_motion import LEVEL_NORMAL, fit_plane_motion, fit_plane_normal, rotation_from_vector
-
-
-@dataclass(frozen=True)
-class KeyframeObservation:
-    """One keyframe's measurement in the newest frame: ``log_ratio = ln(h / h_key)``.
-
-    ``age`` 0 marks the keyframe's own frame (a new keyframe: ``log_ratio`` 0), the
-    instant a filter that references it must remember (``keyframe`` is its serial).
-    """
-
-    keyframe: int
-    age: int
-    log_ratio: float
-    inliers: int = 0
-
-
-@dataclass(frozen=True)
-class FlowParams:
-    """Tuning of the estimator; the defaults are the measured best (docs/vision.md).
-
-    The three that a config sets (``sensor.keyframe_max_frames``, ``slope_window``,
-    ``slope_order``) take their defaults from ``SensorConfig``: defined once.
-    """
-
-    keyframe_max_frames: int = SensorConfig.keyframe_max_frames
-    handover_frames: int = 10
-    keyframe_max_scale: float = 1.15
-    keyframe_min_alive: float = 0.5
-    slope_window: int = SensorConfig.slope_window
-    slope_order: int = SensorConfig.slope_order
-    min_inliers: int = 12
-    min_inlier_fraction: float = 0.5
-    max_residual_px: float = 1.0
-    huber_px: float = 0.3
-    ransac_px: float = 1.5
-    fit_rotation: bool | None = None  # None: fit a residual rotation only without a gyro
-    reanchor_after_failures: int = 3
-    prewarp: bool = True  # track from the keyframe warped by the predicted motion (LK only)
-    lk_pyramid_levels: int = 3
-    black_level: float = 10.0
-    overexposed_level: float = 250.0
-    overexposed_fraction: float = 0.5
-    min_contrast: float = 4.0
-    # Fit the plane's normal too, one per keyframe (``normal_observations``; deck_normal.py).
-    estimate_normal: bool = False
-
-    def __post_init__(self):
-        if self.keyframe_max_frames < 1:
-            raise ValueError("FlowParams.keyframe_max_frames: must be >= 1")
-        if not 0 <= self.handover_frames < self.keyframe_max_frames or (
-            self.keyframe_max_frames == 1 and self.handover_frames
-        ):
-            raise ValueError("FlowParams.handover_frames: must be in [0, keyframe_max_frames)")
-        if self.slope_order not in (1, 2):
-            raise ValueError("FlowParams.slope_order: 1 (line) or 2 (parabola)")
-        if self.slope_window < (2 if self.slope_order == 1 else 5):
-            raise ValueError("FlowParams.slope_window: >= 2 for a line, >= 5 for a parabola")
-        if not self.keyframe_max_scale > 1.0:
-            raise ValueError("FlowParams.keyframe_max_scale: must be > 1")
-        if self.min_inliers < 4:
-            raise ValueError("FlowParams.min_inliers: must be >= 4")
-
-
-def frame_problem(gray: np.ndarray, params: FlowParams = FlowParams()) -> str:
-    """Why ``gray`` cannot give flow (black, over-exposed, uniform, non-finite), or ''."""
-    if gray.ndim != 2 or gray.size == 0:
-        return f"frame is not a 2-D grayscale image (shape {gray.shape})"
-    if gray.dtype != np.uint8 and not np.all(np.isfinite(gray)):
-        return "frame has non-finite pixels"
-    means, stds = cv2.meanStdDev(gray)
-    mean, std = float(means[0, 0]), float(stds[0, 0])
-    if mean < params.black_level:
-        return f"black frame (mean gray {mean:.1f} < {params.black_level})"
-    bright = float(np.count_nonzero(gray >= params.overexposed_level)) / gray.size
-    if bright > params.overexposed_fraction:
-        return f"over-exposed frame ({100 * bright:.0f}% pixels >= {params.overexposed_level:.0f})"
-    if std < params.min_contrast:
-        return f"uniform frame (gray std {std:.2f} < {params.min_contrast})"
-    return ""
-
-
-def causal_slope(t: np.ndarray, y: np.ndarray, order: int = 1) -> np.ndarray:
-    """Slopes of the columns of ``y`` at the newest ``t``: least-squares line or parabola.
-
-    A line's slope is the mean rate over the window (lag half the window); a
-    parabola's derivative at the newest sample has no lag for a linearly varying
-    rate but more noise.
-    """
-    tc = t - t[-1]
-    if order == 1 or len(t) < 5:
-        tm = tc - tc.mean()
-        return (tm @ (y - y.mean(axis=0))) / (tm @ tm)
-    a = np.column_stack([np.ones_like(tc), tc, tc**2])
-    return np.linalg.solve(a.T @ a, a.T @ y)[1]  # normal equations: 3 unknowns, >= 5 samples
-
-
-def to_gray(frame: np.ndarray) -> np.ndarray:
-    """uint8 grayscale view of an RGB or gray frame."""
-    if frame.ndim == 3:
-        frame = cv2.cvtColor(np.ascontiguousarray(frame), cv2.COLOR_RGB2GRAY)
-    if frame.dtype != np.uint8:
-        frame = np.clip(np.nan_to_num(frame), 0, 255).astype(np.uint8)
-    return frame
 
 
 def _ventral_increment(tr, fit) -> np.ndarray:
