@@ -136,7 +136,7 @@ def test_every_distribution_is_checked_over_its_whole_range(vary, message):
 def test_the_scenes_own_limits_are_checked_over_the_whole_range_up_front(tmp_path, monkeypatch):
     # h0 = 0.05 m is a valid config value but puts the feet in the deck: the scene refuses it
     flown = []
-    monkeypatch.setattr("mjland.campaigns.sweep.runner.run_scenario", lambda *a: flown.append(a))
+    monkeypatch.setattr("mjland.campaigns.sweep.backends.run_scenario", lambda *a: flown.append(a))
     spec = SweepSpec(n=50, seed=0, vary={"h0_m": {"uniform": [0.05, 3.0]}})
     refused = r"^vary\.h0_m\.uniform: \[0\.05, 3\.0\] reaches 0\.05, which run\.h0_m"
     with pytest.raises(SweepError, match=refused):
