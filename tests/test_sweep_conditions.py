@@ -6,8 +6,7 @@ from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, AT_SEA_VEHICLE, CAM
 from mjland.campaigns.sweep.matrix import success_matrix, write_matrix
 from mjland.campaigns.sweep.runner import run_sweep, sweep_fingerprint
 from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
-from mjland.config import Config
-from mjland.config.sections import merge_overrides
+from mjland.config import Config, merge_overrides
 
 VARY = {"deck_seed": {"integers": [0, 1000]}}
 

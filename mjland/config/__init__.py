@@ -1,24 +1,22 @@
 """The landing scenario: frozen, validated dataclasses and what goes with them.
 
-``sections`` the dataclasses, ``checks`` their field checks, ``files`` TOML files,
-``choices`` the allowed choices, ``presets`` the shipped variants, ``legacy`` old files.
+``scenario`` the whole (Config) and its loading, ``sections`` its dataclasses, ``checks``
+their field checks, ``files`` TOML files, ``choices`` the allowed choices, ``presets`` the
+shipped variants, ``legacy`` old files.
 
 Everything a user needs is importable from here: ``from mjland.config import Config``.
 """
 
+from dataclasses import replace
+
 from mjland.config.checks import ConfigError
+from mjland.config.choices import FLOW_ESTIMATORS, FLOW_METHODS, PROFILES, SCHEMES, SENSORS, TEXTURES
 from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
 from mjland.config.files import dump_toml, read_toml, resolve_path
 from mjland.config.limits import H0_MAX_M, V0_MAX_MPS, X_REF_MIN
+from mjland.config.scenario import Config, from_dict, load_toml, merge_overrides
 from mjland.config.sections import (
-    FLOW_ESTIMATORS,
-    FLOW_METHODS,
-    PROFILES,
-    SCHEMES,
-    SENSORS,
-    TEXTURES,
     BaselinesConfig,
-    Config,
     ExperimentalConfig,
     FailsafeConfig,
     GroundEffectConfig,
@@ -30,10 +28,6 @@ from mjland.config.sections import (
     SensorConfig,
     TriggerConfig,
     VehicleConfig,
-    from_dict,
-    load_toml,
-    merge_overrides,
-    replace,
 )
 
 __all__ = [

@@ -1,21 +1,17 @@
-"""The whole landing scenario as frozen, validated dataclasses; TOML load and dump.
+"""The sections of a landing scenario as frozen, validated dataclasses (one per TOML table).
 
-The world's imperfections ([sea], [wind], [motors], [imu], [camera]) are in
-``mjland.config.disturbances``, the envelope's bounds in ``mjland.config.limits``.
-The field checks are in ``mjland.config.checks``, the file I/O in ``mjland.config.files``
-(both re-exported here: ``ConfigError``, ``read_toml``, ``dump_toml``, ``resolve_path``).
+``Config``, the whole scenario built from them, and its loading from dicts and TOML are in
+``mjland.config.scenario``. The world's imperfections ([sea], [wind], [motors], [imu],
+[camera]) are in ``mjland.config.disturbances``, the envelope's bounds in
+``mjland.config.limits``, the field checks in ``mjland.config.checks``.
 
 Every section validates itself in ``__post_init__`` and raises ``ConfigError``
 naming the field (``section.key``) and what is allowed. No global mutable
 defaults: every default is an immutable literal.
 """
-
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
-from typing import Any
+from dataclasses import dataclass
 
 from mjland.config.checks import (
     ConfigError,
@@ -38,8 +34,6 @@ from mjland.config.choices import (
     STRUCTURES,
     TEXTURES,
 )
-from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
-from mjland.config.files import dump_toml, read_toml, resolve_path
 from mjland.config.limits import H0_MAX_M, IMAGE_MAX_H, IMAGE_MAX_W, MAX_TIME_CAP_S, V0_MAX_MPS, X_REF_MIN
 
 
@@ -412,117 +406,17 @@ class BaselinesConfig:
             check_in_range("baselines", n, getattr(self, n), 0.0, 1.0, lo_open=True)
 
 
-@dataclass(frozen=True)
-class Config:
-    """The complete, resolved scenario of one landing."""
-
-    scene: SceneConfig = field(default_factory=SceneConfig)
-    platform: PlatformConfig = field(default_factory=PlatformConfig)
-    ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
-    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
-    sensor: SensorConfig = field(default_factory=SensorConfig)
-    camera: CameraConfig = field(default_factory=CameraConfig)
-    koopman: KoopmanConfig = field(default_factory=KoopmanConfig)
-    mpc: MPCConfig = field(default_factory=MPCConfig)
-    triggers: TriggerConfig = field(default_factory=TriggerConfig)
-    run: RunConfig = field(default_factory=RunConfig)
-    failsafe: FailsafeConfig = field(default_factory=FailsafeConfig)
-    experimental: ExperimentalConfig = field(default_factory=ExperimentalConfig)
-    baselines: BaselinesConfig = field(default_factory=BaselinesConfig)
-    sea: SeaConfig = field(default_factory=SeaConfig)
-    wind: WindConfig = field(default_factory=WindConfig)
-    motors: MotorsConfig = field(default_factory=MotorsConfig)
-    imu: ImuConfig = field(default_factory=ImuConfig)
-
-    def __post_init__(self):
-        dt = self.scene.control_dt_s
-        if self.run.max_time_s < dt:
-            raise ConfigError(
-                f"run.max_time_s: must be at least one control step (scene.control_dt_s = {dt:g} s), "
-                f"got {self.run.max_time_s!r}"
-            )
-        if self.failsafe.max_start_height_m < self.run.h0_m:
-            raise ConfigError(
-                f"failsafe.max_start_height_m: must be >= run.h0_m ({self.run.h0_m:g} m), the failsafe's "
-                f"stopping arithmetic needs a true bound; got {self.failsafe.max_start_height_m!r}"
-            )
-
-    def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Plain nested dict, the shape of the TOML file."""
-        return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in fields(self)}
-
-    def with_overrides(self, overrides: dict[str, dict[str, Any]]) -> Config:
-        """A copy with ``{section: {key: value}}`` replaced (validated, unknown keys refused)."""
-        return from_dict(merge_overrides(self.to_dict(), overrides))
-
-
-_SECTIONS: dict[str, type] = {f.name: f.default_factory for f in fields(Config)}  # type: ignore[misc]
-
-
-def merge_overrides(base: dict, over: dict) -> dict:
-    """``{section: {key: value}}`` layers merged key by key, ``over`` winning; unknown sections refused."""
-    out = {k: dict(v) for k, v in base.items()}
-    for section, values in over.items():
-        if section not in _SECTIONS:
-            raise ConfigError(f"{section}: unknown section; allowed: {', '.join(_SECTIONS)}")
-        if not isinstance(values, dict):
-            raise ConfigError(f"{section}: expected a table of keys, got {values!r}")
-        out.setdefault(section, {}).update(values)
-    return out
-
-
-def from_dict(data: dict[str, Any]) -> Config:
-    """Build a Config from nested dicts, refusing unknown sections and keys (old ones translated)."""
-    from mjland.config.legacy import migrate
-
-    data = migrate(data)
-    kwargs = {}
-    for section, values in data.items():
-        cls = _SECTIONS.get(section)
-        if cls is None:
-            raise ConfigError(f"{section}: unknown section; allowed: {', '.join(_SECTIONS)}")
-        if not isinstance(values, dict):
-            raise ConfigError(f"{section}: expected a table of keys, got {values!r}")
-        known = {f.name for f in fields(cls)}
-        for key in values:
-            if key not in known:
-                raise ConfigError(f"{section}.{key}: unknown key; allowed: {', '.join(sorted(known))}")
-        kwargs[section] = cls(**values)
-    return Config(**kwargs)
-
-
-def load_toml(path: str | Path) -> Config:
-    """Read a scenario TOML file (sections as in ``Config``); missing keys take defaults."""
-    return from_dict(read_toml(path))
-
-
 __all__ = [
-    "Config",
-    "ConfigError",
-    "SceneConfig",
-    "PlatformConfig",
+    "BaselinesConfig",
+    "ExperimentalConfig",
+    "FailsafeConfig",
     "GroundEffectConfig",
-    "VehicleConfig",
-    "SensorConfig",
-    "CameraConfig",
     "KoopmanConfig",
     "MPCConfig",
-    "TriggerConfig",
+    "PlatformConfig",
     "RunConfig",
-    "FailsafeConfig",
-    "ExperimentalConfig",
-    "ImuConfig",
-    "MotorsConfig",
-    "SeaConfig",
-    "WindConfig",
-    "H0_MAX_M",
-    "V0_MAX_MPS",
-    "X_REF_MIN",
-    "from_dict",
-    "load_toml",
-    "merge_overrides",
-    "read_toml",
-    "dump_toml",
-    "resolve_path",
-    "replace",
+    "SceneConfig",
+    "SensorConfig",
+    "TriggerConfig",
+    "VehicleConfig",
 ]

@@ -42,7 +42,7 @@ def preset_summary(name: str) -> str:
 
 def preset_config(name: str, base=None):
     """The whole ``Config`` of a preset, over ``base`` (default: the defaults)."""
-    from mjland.config.sections import Config
+    from mjland.config.scenario import Config
 
     return (base or Config()).with_overrides(load_preset(name))
 
