@@ -12,12 +12,12 @@ beside ``path`` (created at the start), renamed to ``path`` by ``close()``: so a
 ``RecordingWriteError``; the landing itself goes on.
 Entity paths and series styles are in ``mjland.recording.entities``, the configuration and
 metrics text in ``mjland.recording.documents``, the vehicle's and deck's shapes in
-``mjland.recording.geometry``.
+``mjland.recording.geometry``, the images' cadence and JPEG encoding in
+``mjland.recording.images``, the flow plot's range in ``mjland.recording.flow_range``.
 """
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -47,15 +47,13 @@ from mjland.recording.entities import (
     WORLD_VEHICLE,
 )
 from mjland.recording.events import EventLog, EventRate
+from mjland.recording.flow_range import FLOW_RANGE_SKIP_S, FlowRange
 from mjland.recording.geometry import DECK_GRID_M, layout_shapes
+from mjland.recording.images import RECORDED_IMAGE_HZ, JpegEncoder, image_every_for
 from mjland.recording.sink import PipeToFile, RecordingWriteError
 
-#: The flow plot's range leaves out the start (the climb at v0 and the first overshoot).
-FLOW_RANGE_SKIP_S = 2.0
 #: Steps per segment of the drawn path (each segment is logged when its last step is).
 TRAJECTORY_SEGMENT_STEPS = 10
-#: The most camera images per second a landing's recording keeps (size: about 4 kB each).
-RECORDED_IMAGE_HZ = 50.0
 
 
 class RecorderClosedError(RuntimeError):
@@ -110,8 +108,7 @@ class RerunRecorder:
     ):
         if not isinstance(image_every, int) or isinstance(image_every, bool) or image_every < 1:
             raise ValueError(f"record.image_every: must be an integer >= 1, got {image_every!r}")
-        if not isinstance(jpeg_quality, int) or not 1 <= jpeg_quality <= 100:
-            raise ValueError(f"record.jpeg_quality: must be an integer in 1..100, got {jpeg_quality!r}")
+        self._jpeg = JpegEncoder(jpeg_quality)  # (checks jpeg_quality)
         if not isinstance(flush_every, int) or flush_every < 1:
             raise ValueError(f"record.flush_every: must be an integer >= 1, got {flush_every!r}")
         if not np.isfinite(arrow_scale) or arrow_scale <= 0:
@@ -120,13 +117,10 @@ class RerunRecorder:
         if not self.path.parent.is_dir():
             raise ValueError(f"record.path: folder {self.path.parent} does not exist; create it first")
         # Imported here so that `--no-record` runs never pay rerun's ~0.35 s import.
-        import cv2
         import rerun as rr
 
         self._rr = rr
-        self._cv2 = cv2
         self._image_every = image_every
-        self._jpeg_params = [cv2.IMWRITE_JPEG_QUALITY, jpeg_quality]
         self._flush_every = flush_every
         self._arrow_scale = float(arrow_scale)
         self._part_path = self.path.with_name(f".{self.path.name}.part")
@@ -139,9 +133,7 @@ class RerunRecorder:
         self._rates = {name: EventRate(EVENT_RATE_WINDOW_S) for name in EVENT_RATES}
         self._rate_now = {EVENT_CONTROL: 0.0, EVENT_ADAPTATION: 0.0}
         self._rate_max = 0.0
-        self._flow_seen: list[float] = []  # the flow plot's values after FLOW_RANGE_SKIP_S
-        self._flow_all: list[float] = []
-        self._t0: float | None = None
+        self._flow_range = FlowRange()
         self._trail_last: np.ndarray | None = None  # the last point of the drawn path
         self._trail: list[np.ndarray] = []
         self._has = {"camera": False, "config": bool(config_text), "summary": False, "event_log": False,
@@ -168,8 +160,6 @@ class RerunRecorder:
         if self._writer.error is not None:
             return  # the file cannot be written (e.g. a full disk): the recording has stopped
         t = float(rec.t_s)
-        if self._t0 is None:
-            self._t0 = t
         self._t.append(t)
         for name, (field, _, _) in SCALARS.items():
             self._scalars[name].append(float(getattr(rec, field)))
@@ -189,7 +179,7 @@ class RerunRecorder:
             self._has["failsafe"] = True
         self._log.step(t, adapted=bool(rec.adapted), valid=bool(rec.measurement_valid),
                        solver_fault=bool(rec.solver_fault), reason=rec.invalid_reason)  # fmt: skip
-        self._note_flow(t, rec)
+        self._flow_range.note(t, (rec.x_measured, rec.x_true, rec.x_ref))
         pos = np.array(rec.vehicle_pos, dtype=np.float64)  # copy: a view may move
         self._vehicle_pos.append(pos)
         self._trail.append(pos)
@@ -207,7 +197,7 @@ class RerunRecorder:
             self._frames_seen += 1
             if draw_image:
                 self._image_t.append(t)
-                self._image_jpeg.append(self._encode_jpeg(rec.frame))
+                self._image_jpeg.append(self._jpeg.encode(rec.frame))
         # Arrows go with the image they are drawn on; without a camera frame they stand alone.
         has_flow = rec.flow_points is not None and rec.flow_vectors is not None
         if has_flow and (draw_image or rec.frame is None):
@@ -320,13 +310,6 @@ class RerunRecorder:
         self._segments: list[np.ndarray] = []
         self._steps_buffered = 0
 
-    def _note_flow(self, t: float, rec: StepRecord) -> None:
-        """The flow plot's values, for its range (finite ones; the first seconds apart)."""
-        values = [v for v in (rec.x_measured, rec.x_true, rec.x_ref) if math.isfinite(v)]
-        self._flow_all.extend(values)
-        if self._t0 is not None and t - self._t0 >= FLOW_RANGE_SKIP_S:
-            self._flow_seen.extend(values)
-
     def _cut_trail(self, t: float) -> None:
         """The path's points so far become one segment, joined to the previous one."""
         pts = np.asarray(self._trail)
@@ -341,21 +324,12 @@ class RerunRecorder:
     def _trail_t(self) -> float:
         return self._t[-1] if self._t else (self._segment_t[-1] if self._segment_t else 0.0)
 
-    def _flow_range(self) -> tuple[float, float] | None:
-        """The flow plot's y range: the descent's values (0.5-99.5 %), with room for the legend below."""
-        values = np.asarray(self._flow_seen if len(self._flow_seen) >= 30 else self._flow_all)
-        if values.size == 0:
-            return None
-        lo, hi = (float(v) for v in np.percentile(values, [0.5, 99.5]))
-        span = max(hi - lo, 0.02)
-        return lo - 0.6 * span, hi + 0.2 * span
-
     def _blueprint(self):
         from mjland.recording.blueprint import RecordedRun, run_blueprint
 
         return run_blueprint(RecordedRun(
             **self._has,
-            flow_range=self._flow_range(),
+            flow_range=self._flow_range.range(),
             rate_max=self._rate_max,
         ))  # fmt: skip
 
@@ -373,19 +347,6 @@ class RerunRecorder:
             self._has["event_log"] = True
         if self._has["event_log"]:
             s.reset_time()
-
-    def _encode_jpeg(self, frame: np.ndarray) -> bytes:
-        img = np.asarray(frame)
-        if img.dtype != np.uint8:
-            raise ValueError(f"StepRecord.frame: expected uint8 pixels, got {img.dtype}")
-        if img.ndim == 3 and img.shape[2] == 3:
-            img = img[:, :, ::-1]  # RGB in, OpenCV encodes BGR
-        elif img.ndim != 2:
-            raise ValueError(f"StepRecord.frame: expected HxW or HxWx3, got shape {img.shape}")
-        ok, buf = self._cv2.imencode(".jpg", img, self._jpeg_params)
-        if not ok:
-            raise RuntimeError("JPEG encoding of the camera frame failed")
-        return buf.tobytes()
 
     def _time(self, t: list[float]):
         return [self._rr.TimeColumn(TIMELINE, duration=_seconds_to_ns(np.asarray(t)))]
@@ -484,11 +445,6 @@ def import_libraries() -> None:
         importlib.import_module(module)
 
 
-def image_every_for(frame_hz: float) -> int:
-    """Keep every n-th camera frame so that at most ``RECORDED_IMAGE_HZ`` images per second are recorded."""
-    return max(1, math.ceil(frame_hz / RECORDED_IMAGE_HZ - 1e-9))
-
-
 def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRecorder | NullRecorder:
     """A ``RerunRecorder`` writing ``path``, or a ``NullRecorder`` when ``path`` is None."""
     if path is None:
@@ -496,7 +452,7 @@ def make_recorder(path: str | Path | None, run_name: str, **options) -> RerunRec
     return RerunRecorder(path, run_name=run_name, **options)
 
 
-# The moved names (sink, documents, geometry) stay importable from here, as before the split.
+# The moved names (sink, documents, geometry, images, flow_range) stay importable from here.
 __all__ = [
     "DECK_GRID_M", "FLOW_RANGE_SKIP_S", "RECORDED_IMAGE_HZ", "TRAJECTORY_SEGMENT_STEPS", "NullRecorder",
     "RecorderClosedError", "RecordingWriteError", "RerunRecorder", "image_every_for", "import_libraries",
