@@ -1,26 +1,4 @@
-"""The simulated world: quadrotor over a heaving deck, with named getters for the truth (DESIGN.md 1-2).
-
-(Importing this module imports the ``mjland`` package first, which sets MUJOCO_GL.)
-
-One ``Scene`` owns one MjModel/MjData. ``step(u)`` runs one control period:
-the inner loop turns ``u`` into four rotor thrust commands (held over the
-period), then MuJoCo runs the physics substeps; every substep is MuJoCo's own
-split step, ``mj_step1`` (positions, velocities, sensors) -> our substep
-hook -> ``mj_step2`` (actuation, acceleration, integration), which is exactly
-where MuJoCo calls ``mjcb_control`` inside ``mj_step``, without a process-wide
-callback. The hook casts ``mj_ray`` straight down (world -z) from each rotor
-site, excluding the vehicle's own body, and sets that rotor's actuator gain to
-zeta(height). So
-``ctrl`` stays the out-of-ground-effect thrust command (limited to 0..13 N
-like the motor) and the force MuJoCo applies is zeta x ctrl (the yaw reaction
-torque scales alike). The same hook moves the deck servo's set-point
-along the heave profile (second-order hold within the period, with a
-``m a + kv v`` force feedforward) and records the first foot-deck contact and
-the relative vertical speed at that substep.
-
-The named getters of the truth (height, flow, deck, attitude, thrusts, ...) are
-in ``mjland.sim.truth``; loading the MJCF file in ``mjland.sim.model_file``.
-"""
+"""``Scene``: one MjModel/MjData stepped by control period, with the substep hook (see the package)."""
 
 from __future__ import annotations
 
@@ -32,24 +10,23 @@ import numpy as np
 
 from mjland.config import Config, resolve_path
 from mjland.errors import InputError
-from mjland.interfaces import SceneLayout
 from mjland.sim import at_sea
-from mjland.sim.deck_contact import TiltedDeck, TipGeometry, deck_contact
+from mjland.sim.deck_contact import TiltedDeck, deck_contact
 from mjland.sim.deck_texture import deck_texture_for
 from mjland.sim.deck_tilt import DeckTiltServos
-from mjland.sim.ground_effect import RotorGeometry, make_factor_function
+from mjland.sim.ground_effect import make_factor_function
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
 from mjland.sim.motors import settle_motors
 from mjland.sim.platform import heave_profile
+from mjland.sim.scene.model_parts import SceneModelParts
 from mjland.sim.truth import CAMERA_NAME, SceneTruth
-from mjland.sim.vehicle import InnerLoop, VehicleParams
+from mjland.sim.vehicle import InnerLoop
 from mjland.sim.vehicle_variation import apply_mass_scale
 
-ROTOR_NAMES = ("fl", "fr", "rl", "rr")
 _DOWN = np.array([0.0, 0.0, -1.0])
 
 
-class Scene(SceneTruth):
+class Scene(SceneModelParts, SceneTruth):
     """Quadrotor + heaving deck in MuJoCo; ``reset``, ``step``, ``close`` and named getters (SI units)."""
 
     camera_name = CAMERA_NAME
@@ -125,79 +102,6 @@ class Scene(SceneTruth):
         self._closed = False
         self.reset(3.0, 0.0)
 
-    # ---- construction helpers -------------------------------------------------
-    def _ids(self, m: mujoco.MjModel) -> None:
-        def need(kind, name):
-            i = mujoco.mj_name2id(m, kind, name)
-            if i < 0:
-                raise SceneModelError(
-                    f"scene.model_path: the model has no {kind.name[6:].lower()} named {name!r} "
-                    "(mjland needs models/scene.xml's quadrotor and deck)"
-                )
-            return i
-
-        ob = mujoco.mjtObj
-        self.bind_truth(need)  # the bodies, joints, site, camera and IMU the truth getters read
-        self._deck_geom = need(ob.mjOBJ_GEOM, "deck")
-        self._rotor_sites = [need(ob.mjOBJ_SITE, f"rotor_{r}") for r in ROTOR_NAMES]
-        self._rotor_act = [need(ob.mjOBJ_ACTUATOR, f"thrust_{r}") for r in ROTOR_NAMES]
-        self._rotor_disc = need(ob.mjOBJ_GEOM, "rotor_disc_fl")
-        self._feet = [need(ob.mjOBJ_GEOM, f"foot_{r}") for r in ROTOR_NAMES]
-        self._feet_set = frozenset(self._feet)
-        self._servo = need(ob.mjOBJ_ACTUATOR, "heave_servo")
-        self._ff = need(ob.mjOBJ_ACTUATOR, "heave_ff")
-        if np.linalg.norm(m.cam_pos[self._cam]) > 1e-9 or m.cam_bodyid[self._cam] != self._quad:
-            raise SceneModelError("scene.model_path: camera 'down' must sit at the quad body origin")
-        # Rest deck surface height (qpos = 0) and the deck's mass for the servo feedforward.
-        d0 = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d0)
-        self.deck_rest_surface_z_m = float(d0.site_xpos[self._deck_site, 2])
-        self._deck_mass = float(m.body_subtreemass[self._deck])
-        self._servo_kv = float(-m.actuator_biasprm[self._servo, 2])
-        # Feedforward mass: with the implicit(fast) integrator MuJoCo solves
-        # (M + dt kv) dv = dt f, so the force that gives the profile's acceleration is
-        # (m + dt kv) a_ref, not m a_ref (docs/tuning.md, "Inner loop and scene").
-        implicit = m.opt.integrator in (
-            mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        )
-        self._ff_mass = self._deck_mass + (m.opt.timestep * self._servo_kv if implicit else 0.0)
-        self._foot_radius = float(m.geom_size[self._feet[0], 0])
-        self._foot_pos_body = m.geom_pos[self._feet].copy()
-        # For the tip-over prediction at first contact (mjland.sim.deck_contact).
-        self._tip = TipGeometry.from_feet(self._foot_pos_body, self._foot_radius, m.body_ipos[self._quad][2])
-        self._dt = float(m.opt.timestep)
-        w = mujoco.mjtWarning
-        self._warn_bad = [int(w.mjWARN_BADQPOS), int(w.mjWARN_BADQVEL), int(w.mjWARN_BADQACC)]
-
-    def _rotor_geometry(self, m: mujoco.MjModel) -> RotorGeometry:
-        xy = m.site_pos[self._rotor_sites][:, :2]
-        return RotorGeometry(
-            rotor_radius_m=float(m.geom_size[self._rotor_disc, 0]),
-            adjacent_distance_m=float(np.linalg.norm(xy[0] - xy[1])),
-            centre_distance_m=float(np.linalg.norm(xy[0])),
-        )
-
-    def _vehicle_params(self, m: mujoco.MjModel) -> VehicleParams:
-        ix, iy, iz = m.body_inertia[self._quad]
-        return VehicleParams(
-            mass_kg=float(m.body_subtreemass[self._quad]),
-            gravity_mps2=float(-m.opt.gravity[2]),
-            inertia_kgm2=(float(ix), float(iy), float(iz)),
-            rotor_xy_m=tuple((float(p[0]), float(p[1])) for p in m.site_pos[self._rotor_sites]),
-            yaw_torque_per_n=tuple(float(m.actuator_gear[a, 5]) for a in self._rotor_act),
-            thrust_max_n=float(m.actuator_ctrlrange[self._rotor_act[0], 1]),
-        )
-
-    @property
-    def rotor_sites(self) -> tuple[int, ...]:
-        """MuJoCo ids of the rotor sites (fl, fr, rl, rr)."""
-        return tuple(self._rotor_sites)
-
-    @property
-    def deck_geom(self) -> int:
-        """MuJoCo id of the deck's box geom."""
-        return self._deck_geom
-
     def add_substep_hook(self, hook: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> None:
         """Run ``hook(model, data)`` at every physics substep, after the built-in one.
 
@@ -213,16 +117,6 @@ class Scene(SceneTruth):
     def on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """The per-substep hook (ground effect, deck servo, first contact), as MuJoCo's control callback."""
         self._on_substep(m, d)
-
-    @property
-    def layout(self) -> SceneLayout:
-        """What a recording draws of this model: rotor centres and radius, the deck box."""
-        hx, hy, hz = self.model.geom_size[self._deck_geom]
-        return SceneLayout(
-            rotor_xy_m=self.vehicle_params.rotor_xy_m,
-            rotor_radius_m=self.geometry.rotor_radius_m,
-            deck_half_extents_m=(float(hx), float(hy), float(hz)),
-        )
 
     # ---- lifecycle --------------------------------------------------------------
     def set_heave_profile(self, profile) -> None:
@@ -450,4 +344,4 @@ class Scene(SceneTruth):
         return None
 
 
-__all__ = ["CAMERA_NAME", "ROTOR_NAMES", "Scene", "SceneModelError", "load_model", "substeps_per_control"]
+__all__ = ["Scene"]

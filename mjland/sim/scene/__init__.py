@@ -1,0 +1,33 @@
+"""The simulated world: quadrotor over a heaving deck, with named getters for the truth (DESIGN.md 1-2).
+
+(Importing this module imports the ``mjland`` package first, which sets MUJOCO_GL.)
+
+One ``Scene`` owns one MjModel/MjData. ``step(u)`` runs one control period:
+the inner loop turns ``u`` into four rotor thrust commands (held over the
+period), then MuJoCo runs the physics substeps; every substep is MuJoCo's own
+split step, ``mj_step1`` (positions, velocities, sensors) -> our substep
+hook -> ``mj_step2`` (actuation, acceleration, integration), which is exactly
+where MuJoCo calls ``mjcb_control`` inside ``mj_step``, without a process-wide
+callback. The hook casts ``mj_ray`` straight down (world -z) from each rotor
+site, excluding the vehicle's own body, and sets that rotor's actuator gain to
+zeta(height). So
+``ctrl`` stays the out-of-ground-effect thrust command (limited to 0..13 N
+like the motor) and the force MuJoCo applies is zeta x ctrl (the yaw reaction
+torque scales alike). The same hook moves the deck servo's set-point
+along the heave profile (second-order hold within the period, with a
+``m a + kv v`` force feedforward) and records the first foot-deck contact and
+the relative vertical speed at that substep.
+
+The named getters of the truth (height, flow, deck, attitude, thrusts, ...) are
+in ``mjland.sim.truth``; loading the MJCF file in ``mjland.sim.model_file``.
+
+Modules: ``physics`` (Scene: reset, the control step, the substep hook, the end checks),
+``model_parts`` (what it reads from the model: named parts, rotor geometry, vehicle numbers).
+"""
+
+from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
+from mjland.sim.scene.model_parts import ROTOR_NAMES
+from mjland.sim.scene.physics import Scene
+from mjland.sim.truth import CAMERA_NAME
+
+__all__ = ["CAMERA_NAME", "ROTOR_NAMES", "Scene", "SceneModelError", "load_model", "substeps_per_control"]
