@@ -8,11 +8,16 @@ outside supplies ``u``):
    acceleration command ``u`` (timed: ``controller_time_s``);
 3. the sensor-loss failsafe (``mjland.control.failsafe``) may override ``u``: after
    ``failsafe.hold_after_s`` of invalid measurements it stops the descent, after
-   ``failsafe.abort_after_s`` the run ends with outcome "fault", reason "sensor lost";
+   ``failsafe.abort_after_s`` in the air the run ends with outcome "fault", reason
+   "sensor lost";
 4. the trajectory and the recorder log the step;
 5. the scene's inner loop turns ``u`` (and the ventral flows, for lateral hold) into
    rotor thrusts and MuJoCo runs the physics substeps with ground effect and the deck;
 6. the end checks: touchdown, tip-over, a physics fault, a lost sensor, the time limit.
+
+An outcome says what happened, not who flew: a touchdown is a ``touchdown`` (or a
+``crash``, by its speed) whether the controller or the failsafe was flying;
+``failsafe_engaged_at_touchdown`` and ``sensor_gap_at_touchdown_s`` say which.
 
 A numerical error raised by any part (``FloatingPointError``, ``ArithmeticError``,
 ``RuntimeError``, ``ValueError``) ends the run as a "fault" that names it. What the
@@ -28,6 +33,7 @@ from typing import Any
 
 from mjland.config import Config, RunConfig
 from mjland.control.failsafe import Failsafe
+from mjland.control.preroll import settle, settle_steps
 from mjland.interfaces import Controller, Recorder, Sensor, StepRecord
 from mjland.results.metrics import compute_metrics
 from mjland.results.trajectory import Trajectory
@@ -72,6 +78,7 @@ class Episode:
         self.outcome: str | None = None
         self.fault_reason: str | None = None
         self.touchdown_speed_mps: float | None = None
+        self._blind_at_end: tuple[bool, float] | None = None  # (failsafe engaged, sensor gap s)
         self.last_u_mps2 = 0.0  # the command flown at the latest step, after the failsafe
         self._solver_fault = False  # the latest step's solve failed (for the recording's event log)
 
@@ -94,7 +101,15 @@ class Episode:
         """A new landing from ``run`` (default: the config's): the start state, every part reset."""
         if run is not None:
             self.run = run
-        self.scene.reset(self.run.h0_m, self.run.v0_mps)
+        run = self.run
+        steps = settle_steps(self.config, run.settle_s)
+        if steps:  # the vehicle settles its own trim before t = 0 (mjland.control.preroll)
+            self.scene.reset(run.h0_m, run.v0_mps, t0_s=-steps * self.dt_s)
+            self.sensor.reset()
+            settle(self.scene, self.sensor, steps, self.dt_s)
+            self.scene.restart(run.h0_m, run.v0_mps)
+        else:
+            self.scene.reset(run.h0_m, run.v0_mps)
         self.sensor.reset()
         if self.controller is not None:
             self.controller.reset()
@@ -105,6 +120,7 @@ class Episode:
             self.trajectory = Trajectory(self.max_steps)
         self.measurement = None
         self.outcome = self.fault_reason = self.touchdown_speed_mps = None
+        self._blind_at_end = None
         self.last_u_mps2 = 0.0
 
     # -- stepping -------------------------------------------------------------------
@@ -150,7 +166,7 @@ class Episode:
 
     def _advance(self, meas: FlowMeasurement, u: float, ctrl_s: float) -> None:
         scene, failsafe = self.scene, self.failsafe
-        u = failsafe.command(meas.valid, meas.divergence, u, scene.accelerometer[2])
+        u = failsafe.command(meas.valid, meas.divergence, u, scene.vertical_specific_force_mps2)
         if self._has_last and (info := self.controller.last) is not None:  # type: ignore[union-attr]
             x_predicted, adapted, solved = info.x_predicted, info.adapted, info.solved
             prediction_error, tracking_error = info.prediction_error, info.tracking_error
@@ -195,8 +211,7 @@ class Episode:
             self.outcome = scene.outcome
             self.touchdown_speed_mps = scene.touchdown_speed_mps
             self.fault_reason = scene.fault_reason
-            if failsafe.engaged:  # came down blind: not a landing of the scheme
-                self.outcome, self.fault_reason = "fault", SENSOR_LOST
+            self._blind_at_end = (failsafe.engaged, failsafe.gap_s)
         elif failsafe.lost:
             self.outcome, self.fault_reason = "fault", SENSOR_LOST
         elif len(self.trajectory) >= self.trajectory.capacity:  # (its capacity is max_steps)
@@ -267,6 +282,9 @@ class Episode:
         metrics["failsafe_engagements"] = fs.engagements
         metrics["failsafe_time_s"] = fs.engaged_steps * self.dt_s
         metrics["longest_sensor_gap_s"] = fs.longest_gap_steps * self.dt_s
+        blind = self._blind_at_end if self.touchdown_speed_mps is not None else None
+        metrics["failsafe_engaged_at_touchdown"] = blind[0] if blind is not None else None
+        metrics["sensor_gap_at_touchdown_s"] = blind[1] if blind is not None else None
         metrics["recording_error"] = None
         return metrics
 

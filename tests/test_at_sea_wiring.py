@@ -13,6 +13,7 @@ import pytest
 from tolerances import FORMULA, ROUNDING
 
 from mjland.config import Config, resolve_path
+from mjland.control import preroll
 from mjland.sim import at_sea
 from mjland.sim.imu import MPU6000
 from mjland.sim.scene import ROTOR_NAMES, Scene
@@ -60,21 +61,28 @@ def test_wind_pushes_a_level_hovering_vehicle_downwind_by_the_drag_model():
 
 
 def test_the_lateral_integral_holds_station_in_a_steady_wind():
-    """With lateral_hold_ki and a trimmed start the vehicle stops drifting; the proportional hold does not."""
+    """The default hold settles its own trim in a steady wind (hover gains, then the landing's); P drifts."""
     wind = {"wind": {"mean_speed_mps": 5.0}, "ground_effect": {"enabled": False}}
-    held = _scene(wind | {"vehicle": {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0}})
-    drifting = _scene(wind)
-    for s in (held, drifting):
-        for _ in range(1500):  # a height hold: the tilted rotor plane's drag has a vertical share
+    held = _scene(wind)
+    drifting = _scene(wind | {"vehicle": {"lateral_hold_ki": 0.0, "max_tilt_deg": 10.0}})
+    held.inner_loop.set_lateral_gains(preroll.HOVER_KP, preroll.HOVER_KI)
+    for k in range(1500):
+        if k == 600:  # the settling hover's 6 s, then the landing's own gains, bumplessly
+            v = Config().vehicle
+            held.inner_loop.set_lateral_gains(v.lateral_hold_gain, v.lateral_hold_ki)
+        for s in (held, drifting):  # a height hold: the tilted rotor plane's drag has a vertical share
             s.step(-2.0 * s.height_rate_mps, s.true_ventral_flow)
     assert abs(held.vehicle_velocity_mps[0]) < 0.05
+    roll, pitch = held.inner_loop.trim_rad
+    assert math.degrees(abs(pitch)) > 1.0 and abs(roll) < 0.1 * abs(pitch)  # the trim leans into the wind
     assert drifting.vehicle_velocity_mps[0] > 0.5  # the 10 deg proportional hold leaves a steady drift
 
 
 @pytest.mark.parametrize("tau", [0.03, 0.05])
 def test_motor_lag_step_response_in_the_scene_has_the_configured_time_constant(tau):
     """A step in u from hover: each rotor follows c1 - (c1 - c0) exp(-t / tau) at every control step."""
-    s = _scene(QUIET | {"motors": {"time_constant_s": tau}})
+    # The inner loop not inverting the lag (it does by default): the rotors' own response.
+    s = _scene(QUIET | {"motors": {"time_constant_s": tau}, "vehicle": {"motor_time_constant_s": 0.0}})
     rotors = s._rotor_act
     c0 = s.inner_loop.hover_thrust_n
     assert np.allclose(s.data.act, c0, atol=ROUNDING)  # settled at hover by reset

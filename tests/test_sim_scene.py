@@ -183,8 +183,11 @@ def test_thrust_saturation_is_reported(make_scene):
     np.testing.assert_allclose(s.thrust_commands_n, 13.0)
 
 
+P_ONLY = {"vehicle": {"lateral_hold_ki": 0.0}}  # the proportional hold alone (the default adds an integral)
+
+
 def test_ventral_flow_convention_and_lateral_hold(make_scene):
-    s = make_scene(**STILL, **GE_OFF)
+    s = make_scene(**STILL, **GE_OFF, **P_ONLY)
     s.reset(1.0, 0.0)
     s.data.qvel[s.vehicle_dof : s.vehicle_dof + 2] = (0.6, 0.3)
     s.forward()
@@ -199,7 +202,7 @@ def test_ventral_flow_convention_and_lateral_hold(make_scene):
 @pytest.mark.parametrize("h0", [0.15, 1.5])
 def test_lateral_hold_converges_without_a_limit_cycle_near_the_deck(make_scene, h0):
     # the loop gain g k / h grows as the deck nears; the default k must stay stable at 0.15 m
-    s = make_scene(**STILL, **GE_OFF)
+    s = make_scene(**STILL, **GE_OFF, **P_ONLY)
     s.reset(h0, 0.0)
     s.data.qvel[s.vehicle_dof : s.vehicle_dof + 2] = (0.2, -0.1)
     s.forward()
@@ -210,4 +213,22 @@ def test_lateral_hold_converges_without_a_limit_cycle_near_the_deck(make_scene, 
         tilts.append(s.tilt_deg)
     assert max(speeds[500:]) < 0.1 * speeds[0]  # decayed to < 10% in 5-10 s, and stays there
     assert max(tilts[500:]) < 0.2  # no sustained oscillation (the bad gain gave 12 deg)
+    assert s.outcome is None
+
+
+@pytest.mark.parametrize("h0", [0.15, 1.5, 3.0])
+def test_the_default_integral_hold_brings_the_vehicle_back_and_settles(make_scene, h0):
+    # With the integral, int (v / h) dt is the displacement over h: a position hold, slower to settle.
+    s = make_scene(**STILL, **GE_OFF)
+    s.reset(h0, 0.0)
+    s.data.qvel[s.vehicle_dof : s.vehicle_dof + 2] = (0.2, -0.1)
+    s.forward()
+    speeds, tilts, dist = [], [], []
+    for _ in range(3000):
+        s.step(0.0, s.true_ventral_flow)
+        speeds.append(np.hypot(*s.vehicle_velocity_mps[:2]))
+        tilts.append(s.tilt_deg)
+        dist.append(np.hypot(*s.vehicle_position[:2]))
+    assert max(speeds[2000:]) < 0.1 * speeds[0] and max(tilts[2000:]) < 0.2  # settled by 20-30 s
+    assert max(dist) < 0.15 * h0 + 0.2 and dist[-1] < 0.02  # back over its start
     assert s.outcome is None

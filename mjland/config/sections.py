@@ -36,6 +36,9 @@ from mjland.config.choices import (
 )
 from mjland.config.limits import H0_MAX_M, IMAGE_MAX_H, IMAGE_MAX_W, MAX_TIME_CAP_S, V0_MAX_MPS, X_REF_MIN
 
+#: ``vehicle.motor_time_constant_s``: the loop inverts the rotors' own time constant.
+NOMINAL = "nominal"
+
 
 @dataclass(frozen=True)
 class SceneConfig:
@@ -115,15 +118,17 @@ class VehicleConfig:
     # stay below the attitude loop's bandwidth down to touchdown (h ~ 0.1 m), so k is small
     # (what 0.1 does: docs/tuning.md, "Inner loop and scene").
     lateral_hold_gain: float = 0.1
-    # Tilt (rad) per unit integrated ventral flow: 0 (off) by default; at sea the integral holds
-    # the vehicle against a steady wind the proportional term alone drifts in (docs/at_sea.md).
-    lateral_hold_ki: float = 0.0
-    # The rotors' nominal time constant the inner loop inverts (s): 0 (off) by default, the
-    # paper's instant rotors; at sea, where [motors] lags them (mjland/sim/vehicle.py).
-    motor_time_constant_s: float = 0.0
+    # Tilt (rad) per unit integrated ventral flow: the integral holds the vehicle against a
+    # steady wind the proportional term alone drifts in; in still air it stays near zero.
+    lateral_hold_ki: float = 0.1
+    # The rotors' time constant the inner loop inverts (s): "nominal" = the rotors' own,
+    # [motors] time_constant_s (0, the paper's instant rotors, inverts nothing); a number
+    # flies a vehicle whose loop assumes another one (mjland/sim/vehicle.py).
+    motor_time_constant_s: float | str = NOMINAL
     lateral_hold: bool = True
     tipover_deg: float = 60.0
-    max_tilt_deg: float = 10.0
+    # The attitude the lateral hold may ask for: room for the trim a 10 m/s wind needs.
+    max_tilt_deg: float = 30.0
 
     def __post_init__(self):
         # Caps far above the defaults; larger gains only destabilise the 100 Hz loop.
@@ -131,7 +136,18 @@ class VehicleConfig:
                       ("lateral_hold_gain", 10.0), ("lateral_hold_ki", 10.0)):  # fmt: skip
             check_nonneg("vehicle", n, getattr(self, n), hi)
         check_bool("vehicle", "lateral_hold", self.lateral_hold)
-        check_in_range("vehicle", "motor_time_constant_s", self.motor_time_constant_s, 0.0, 0.5)
+        if self.motor_time_constant_s != NOMINAL:
+            if isinstance(self.motor_time_constant_s, str):
+                raise ConfigError(
+                    f"vehicle.motor_time_constant_s: must be {NOMINAL!r} or a number in [0, 0.5], "
+                    f"got {self.motor_time_constant_s!r}"
+                )
+            check_in_range("vehicle", "motor_time_constant_s", self.motor_time_constant_s, 0.0, 0.5)
+
+    def motor_tau_s(self, rotors_tau_s: float) -> float:
+        """The time constant the inner loop inverts, given the rotors' own (``[motors] time_constant_s``)."""
+        tau = self.motor_time_constant_s
+        return float(rotors_tau_s) if tau == NOMINAL else float(tau)
         check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
         check_in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
 
@@ -310,6 +326,10 @@ class RunConfig:
     terminal_clearance_m: float = 0.05
     # A touchdown faster than this (relative to the deck) is outcome "crash", not "touchdown".
     crash_speed_mps: float = 0.5
+    # The hover the vehicle holds on its own sensors before the landing starts, where the world
+    # can push it off a level rest (wind, IMU errors, a varied vehicle): it settles its own wind
+    # trim (mjland/control/preroll.py). Not counted in any metric; 0: start level at rest.
+    settle_s: float = 6.0
 
     def __post_init__(self):
         check_choice("run", "scheme", self.scheme, SCHEMES)
@@ -323,6 +343,7 @@ class RunConfig:
         check_positive("run", "max_time_s", self.max_time_s, MAX_TIME_CAP_S)
         check_nonneg("run", "terminal_clearance_m", self.terminal_clearance_m, 1.0)
         check_positive("run", "crash_speed_mps", self.crash_speed_mps, 20.0)
+        check_nonneg("run", "settle_s", self.settle_s, 60.0)
 
 
 @dataclass(frozen=True)

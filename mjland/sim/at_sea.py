@@ -110,8 +110,8 @@ class WindForce:
         self.drag = QUADROTOR_DRAG
         self.reset()
 
-    def reset(self) -> None:
-        """The field from its seed afresh (the same series every reset)."""
+    def reset(self, t0_s: float = 0.0) -> None:
+        """The field from its seed afresh (the same series every reset), its first sample at ``t0_s``."""
         w = self.cfg
         rng = np.random.default_rng([w.seed, self.run_seed])
         turbulence = None
@@ -125,7 +125,7 @@ class WindForce:
             v = w.gust_speed_mps
             gusts = (Gust(w.gust_start_s, w.gust_rise_s, (v * c, v * s, 0.0), w.gust_hold_s),)
         self.field = WindField(w.mean_speed_mps, w.direction_deg, turbulence, gusts)
-        self._next_t = 0.0
+        self._next_t = float(t0_s)
         self.force_n = (0.0, 0.0, 0.0)
         self._views_of = None  # the MjData the cached views below belong to
 
@@ -185,28 +185,6 @@ class ImuChain:
         self.quat = self.attitude.quat_list
 
 
-def trim_flow_integral(config: Config, mass_kg: float, gravity_mps2: float) -> list[float]:
-    """The inner loop's flow integral of a vehicle already holding station in the mean wind.
-
-    A landing starts from a hover over the deck, where the lateral hold's integral has
-    long settled on the tilt that balances the mean wind's drag (``tan tilt = F / m g``);
-    gusts and turbulence are what the loop meets in flight. Zero without an integral.
-    """
-    ki = config.vehicle.lateral_hold_ki
-    w = config.wind
-    if ki <= 0.0 or w.mean_speed_mps <= 0.0:
-        return [0.0, 0.0]
-    c, s = _unit(w.direction_deg)
-    wind = (w.mean_speed_mps * c, w.mean_speed_mps * s, 0.0)
-    fx, fy, _ = QUADROTOR_DRAG.force_world((0.0, 0.0, 0.0), wind, (1, 0, 0, 0, 1, 0, 0, 0, 1))
-    weight = mass_kg * gravity_mps2
-    pitch = -math.atan(fx / weight)  # tilt body z against the push
-    roll = math.atan(fy / weight)
-    lim = math.radians(config.vehicle.max_tilt_deg)
-    pitch, roll = min(max(pitch, -lim), lim), min(max(roll, -lim), lim)
-    return [-pitch / ki, -roll / ki]
-
-
 __all__ = [
     "DECK_GROUND_MARGIN_M",
     "ImuChain",
@@ -215,6 +193,5 @@ __all__ = [
     "derived_seed",
     "sea_profile",
     "spec_edit",
-    "trim_flow_integral",
     "vehicle_variation",
 ]

@@ -13,13 +13,17 @@ v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu`
 like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds an
 integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
-(docs/at_sea.md); 0 (the default) is the loop as it always was.
+(docs/at_sea.md); the integral is the wind trim. Without a flow (the failsafe flying
+blind) the loop holds that trim, frozen, rather than levelling into the wind.
+``set_lateral_gains`` changes the gains bumplessly (the trim tilt is kept), for the
+settling hover before a landing (``mjland.control.preroll``).
 
-Motor lag compensation (``motor_time_constant_s`` > 0, off by default): the loop models its
-rotors as first-order lags of that nominal time constant and commands each one the input
-that brings its modelled thrust to the desired thrust by the end of the control period
-(the exact inverse of the lag over one period, clipped to the motor's range), the usual
-inversion of known actuator dynamics; it never reads the motors' true state.
+Motor lag compensation (a time constant > 0: by default the rotors' own, ``[motors]
+time_constant_s``): the loop models its rotors as first-order lags of that nominal time
+constant and commands each one the input that brings its modelled thrust to the desired
+thrust by the end of the control period (the exact inverse of the lag over one period,
+clipped to the motor's range), the usual inversion of known actuator dynamics; it never
+reads the motors' true state.
 """
 
 from __future__ import annotations
@@ -62,7 +66,9 @@ def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, f
 class InnerLoop:
     """u (m/s^2, relative to hover) + attitude + gyro -> four rotor thrusts (N) and a saturation flag."""
 
-    def __init__(self, params: VehicleParams, config: VehicleConfig, dt_s: float = 0.01):
+    def __init__(self, params: VehicleParams, config: VehicleConfig, dt_s: float = 0.01,
+                 rotors_tau_s: float = 0.0):
+        """``rotors_tau_s``: the rotors' nominal time constant (``[motors] time_constant_s``)."""
         self.params = params
         self.dt_s = float(dt_s)
         self.config = config
@@ -81,14 +87,16 @@ class InnerLoop:
         self.yaw_ref_rad = 0.0
         self.saturated = False
         self.flow_integral = [0.0, 0.0]  # int fu dt, int fv dt (lateral_hold_ki > 0 only)
-        tau = config.motor_time_constant_s
+        self.k_p, self.k_i = config.lateral_hold_gain, config.lateral_hold_ki
+        tau = config.motor_tau_s(rotors_tau_s)
         self._lag_keep = math.exp(-self.dt_s / tau) if tau > 0.0 else None  # e^(-dt/tau)
         self.motor_model = [self.hover_thrust_n] * 4  # the modelled rotor thrusts (N)
 
     def reset(self) -> None:
-        """Heading reference 0, no saturation, the flow integral emptied."""
+        """Heading reference 0, no saturation, the configured gains, the flow integral emptied."""
         self.yaw_ref_rad = 0.0
         self.saturated = False
+        self.k_p, self.k_i = self.config.lateral_hold_gain, self.config.lateral_hold_ki
         self.flow_integral = [0.0, 0.0]
         self.motor_model = [self.hover_thrust_n] * 4
 
@@ -97,14 +105,34 @@ class InnerLoop:
         """Per-rotor thrust that holds the vehicle out of ground effect."""
         return self.params.mass_kg * self.params.gravity_mps2 / 4.0
 
-    def tilt_command(self, ventral_flow) -> tuple[float, float]:
-        """Desired (roll, pitch) in rad from the ventral flow; level when None or hold is off."""
-        if ventral_flow is None or not self.config.lateral_hold:
+    def set_lateral_gains(self, k_p: float, k_i: float) -> None:
+        """New lateral-hold gains; the integral is rescaled so the trim tilt ``k_i int f dt`` is kept."""
+        if k_i > 0.0 and self.k_i > 0.0:
+            s = self.k_i / k_i
+            self.flow_integral = [self.flow_integral[0] * s, self.flow_integral[1] * s]
+        elif k_i <= 0.0:
+            self.flow_integral = [0.0, 0.0]
+        self.k_p, self.k_i = float(k_p), float(k_i)
+
+    @property
+    def trim_rad(self) -> tuple[float, float]:
+        """The lateral hold's integral share (roll, pitch): the wind trim it has settled on."""
+        ki, lim = self.k_i, self._max_tilt_rad
+        if ki <= 0.0 or not self.config.lateral_hold:
             return 0.0, 0.0
-        k = self.config.lateral_hold_gain
+        i = self.flow_integral
+        return min(max(-ki * i[1], -lim), lim), min(max(-ki * i[0], -lim), lim)
+
+    def tilt_command(self, ventral_flow) -> tuple[float, float]:
+        """Desired (roll, pitch) in rad from the ventral flow; the held trim when None, level when off."""
+        if not self.config.lateral_hold:
+            return 0.0, 0.0
+        if ventral_flow is None:
+            return self.trim_rad
+        k = self.k_p
         lim = self._max_tilt_rad
         fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
-        ki = self.config.lateral_hold_ki
+        ki = self.k_i
         if ki > 0.0:  # the integral, bounded so its own share stays within the tilt limit
             cap = lim / ki
             i = self.flow_integral

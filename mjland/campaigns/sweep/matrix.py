@@ -16,16 +16,18 @@ from mjland.results.metrics import SOFT_OFFSET_M, SOFT_TILT_TO_DECK_DEG, SOFT_TO
 from mjland.results.rundir import write_atomic
 
 
-def _why_not_soft(row: dict) -> str:
-    """The first reason a landing is not soft, in a word or two."""
+def why_not_soft(row: dict) -> str:
+    """The first reason a landing is not soft, in a word or two: an impact (crash, hard) before all else."""
     outcome = row.get("outcome") or "?"
+    if outcome == "crash":
+        return "crash"
+    speed = row.get("touchdown_speed_mps")
+    if outcome == "touchdown" and speed is not None and speed > SOFT_TOUCHDOWN_MPS:
+        return "hard"
     if outcome != "touchdown":
         return "sensor lost" if row.get("fault_reason") == "sensor lost" else outcome
     if row.get("rebounded"):
         return "rebound"
-    speed = row.get("touchdown_speed_mps")
-    if speed is not None and speed > SOFT_TOUCHDOWN_MPS:
-        return "hard"
     if row.get("tipped_on_deck"):
         return "tips on deck"
     offset = row.get("touchdown_offset_m")
@@ -48,7 +50,7 @@ def success_matrix(rows: list[dict], schemes: list, conditions: list) -> dict:
                 rs = [r for r in rows if (r.get("sensor") or "?") == sensor
                       and r.get("scheme") == scheme and r.get("condition") == cond]  # fmt: skip
                 soft = sum(is_soft(r) for r in rs)
-                fails = Counter(_why_not_soft(r) for r in rs if not is_soft(r))
+                fails = Counter(why_not_soft(r) for r in rs if not is_soft(r))
                 cells[(scheme, cond)] = {
                     "n": len(rs),
                     "soft": soft,

@@ -62,7 +62,8 @@ class Scene(SceneModelParts, SceneTruth):
         self._ge_enabled = ge.enabled
         self._factor = make_factor_function(self.geometry, ge.k_b, ge.max_factor)
         self.vehicle_params = self._vehicle_params(m)  # nominal: what the inner loop knows
-        self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle, config.scene.control_dt_s)
+        self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle, config.scene.control_dt_s,
+                                    rotors_tau_s=config.motors.time_constant_s)
         self.variation = at_sea.vehicle_variation(config)
         self._thrust_gains: list[float] | None = None
         if self.variation is not None:
@@ -123,8 +124,12 @@ class Scene(SceneModelParts, SceneTruth):
         """Fly over another deck motion (a ``mjland.sim.platform.HeaveProfile``) from the next ``reset``."""
         self.profile = profile
 
-    def reset(self, h0_m: float, v0_mps: float) -> None:
-        """Vehicle level at camera height h0 above the deck, hdot = v0; deck on its profile at t = 0."""
+    def reset(self, h0_m: float, v0_mps: float, t0_s: float = 0.0) -> None:
+        """Vehicle level at camera height h0 above the deck, hdot = v0; deck on its profile at ``t0_s``.
+
+        ``t0_s`` < 0 starts the clock before the landing's t = 0: the settling hover flies
+        those seconds (``mjland.control.preroll``), then ``restart`` begins the landing.
+        """
         h0 = float(h0_m)
         v0 = float(v0_mps)
         if not math.isfinite(h0) or h0 <= 0:
@@ -139,9 +144,11 @@ class Scene(SceneModelParts, SceneTruth):
         self._check_open()
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
-        zp, vp, ap = self.profile.state(0.0)
+        t0 = float(t0_s)
+        d.time = t0
+        zp, vp, ap = self.profile.state(t0)
         if self._tilt is not None:
-            self._tilt_ref = self.profile.tilt_state(0.0)
+            self._tilt_ref = self.profile.tilt_state(t0)
             self._tilt.set_state(d, self._tilt_ref)
         d.qpos[self._heave_qpos] = zp - self.deck_rest_surface_z_m
         d.qvel[self._heave_dof] = vp
@@ -149,7 +156,7 @@ class Scene(SceneModelParts, SceneTruth):
         d.qpos[q : q + 3] = (0.0, 0.0, zp + h0)
         d.qpos[q + 3 : q + 7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[self._free_dof + 2] = vp + v0
-        self._ref = (0.0, zp, vp, ap)
+        self._ref = (t0, zp, vp, ap)
         d.ctrl[self._rotor_ctrl] = self.inner_loop.hover_thrust_n
         if self._lagged:
             settle_motors(m, d)  # the rotors already at hover speed
@@ -157,9 +164,6 @@ class Scene(SceneModelParts, SceneTruth):
         self._factors = [1.0] * 4
         self._thrust_cmd = np.full(4, self.inner_loop.hover_thrust_n)
         self.inner_loop.reset()
-        if self.wind is not None:
-            p = self.vehicle_params
-            self.inner_loop.flow_integral = at_sea.trim_flow_integral(self.config, p.mass_kg, p.gravity_mps2)
         self._touchdown_time_s: float | None = None
         self._touchdown_speed: float | None = None
         self._outcome: str | None = None
@@ -169,11 +173,42 @@ class Scene(SceneModelParts, SceneTruth):
         self._bad0 = sum(w.number for w in self._bad_warnings)
         self._contact = None
         if self.wind is not None:
-            self.wind.reset()
+            self.wind.reset(t0)
         self.forward()
         if self._imu is not None:
             self._imu.reset()
             self._imu.sample(self._gyro_view.tolist(), self._accel_view.tolist())
+
+    def restart(self, h0_m: float, v0_mps: float) -> None:
+        """The landing's start after the hover flown since ``reset(..., t0_s < 0)``: t = 0, the vehicle kept.
+
+        The deck, the wind's series and the clock start as ``reset`` makes them, and
+        the vehicle is put back at camera height h0 over the deck's centre with hdot = v0;
+        what the vehicle settled on its own is kept: its attitude, lateral velocity and
+        body rates, the rotors' states, the inner loop's trim, gains and motor model, and
+        the IMU's errors and attitude estimate. (The simulated world is uniform in x and y:
+        moving the vehicle back over the centre changes nothing it could sense.)
+        """
+        d = self.data
+        q, f = self._free_qpos, self._free_dof
+        quat = d.qpos[q + 3 : q + 7].copy()
+        lateral = d.qvel[f : f + 2].copy()
+        rates = d.qvel[f + 3 : f + 6].copy()
+        adr = [int(self.model.actuator_actadr[a]) for a in self._rotor_act]
+        act = [float(d.act[a]) for a in adr if a >= 0]  # the rotors' lag states (if lagged)
+        loop = self.inner_loop
+        kept = (list(loop.flow_integral), list(loop.motor_model), loop.yaw_ref_rad, loop.k_p, loop.k_i)
+        imu = None if self._imu is None else dict(vars(self._imu))
+        self.reset(h0_m, v0_mps)
+        d.qpos[q + 3 : q + 7] = quat
+        d.qvel[f : f + 2] = lateral
+        d.qvel[f + 3 : f + 6] = rates
+        for a, v in zip((a for a in adr if a >= 0), act, strict=True):
+            d.act[a] = v
+        loop.flow_integral, loop.motor_model, loop.yaw_ref_rad, loop.k_p, loop.k_i = kept
+        if imu is not None and self._imu is not None:
+            vars(self._imu).update(imu)
+        self.forward()
 
     def forward(self) -> None:
         """Recompute derived quantities (and the rotor rays) after the state was edited by hand."""
@@ -308,6 +343,19 @@ class Scene(SceneModelParts, SceneTruth):
     def attitude_estimate(self) -> np.ndarray | None:
         """The inner loop's attitude estimate (w, x, y, z) from the IMU; None when it flies on the truth."""
         return None if self._imu is None else np.array(self._imu.quat)
+
+    @property
+    def vertical_specific_force_mps2(self) -> float:
+        """The IMU's specific force along the world's vertical (m/s^2, +g at hover).
+
+        The accelerometer's reading turned by the attitude the inner loop flies on: the
+        IMU's estimate when ``[imu]`` is on, the exact attitude of the paper's exact IMU
+        otherwise.
+        """
+        f = self.accelerometer
+        w, x, y, z = self._imu.quat if self._imu is not None else self._quat_view.tolist()
+        return float(2.0 * (x * z - w * y) * f[0] + 2.0 * (y * z + w * x) * f[1]
+                     + (1.0 - 2.0 * (x * x + y * y)) * f[2])  # fmt: skip
 
     @property
     def deck_contact(self) -> dict | None:
