@@ -11,7 +11,14 @@ from dataclasses import replace
 
 from mjland.config.checks import ConfigError
 from mjland.config.choices import FLOW_ESTIMATORS, FLOW_METHODS, PROFILES, SCHEMES, SENSORS, TEXTURES
-from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
+from mjland.config.disturbances import (
+    CameraConfig,
+    ImuConfig,
+    MotorsConfig,
+    SeaConfig,
+    SensorLossConfig,
+    WindConfig,
+)
 from mjland.config.files import dump_toml, read_toml, resolve_path
 from mjland.config.limits import H0_MAX_M, V0_MAX_MPS, X_REF_MIN
 from mjland.config.scenario import Config, from_dict, load_toml, merge_overrides
@@ -53,6 +60,7 @@ __all__ = [
     "SceneConfig",
     "SeaConfig",
     "SensorConfig",
+    "SensorLossConfig",
     "TEXTURES",
     "TriggerConfig",
     "V0_MAX_MPS",

@@ -1,7 +1,8 @@
 """The world's imperfections, each off by default: the deck at sea, wind, motors, IMU, camera.
 
-The sections ``[sea]``, ``[wind]``, ``[motors]``, ``[imu]`` (docs/at_sea.md) and ``[camera]``
-(docs/vision.md, Disturbances) of ``mjland.config.Config``.
+The sections ``[sea]``, ``[wind]``, ``[motors]``, ``[imu]`` (docs/at_sea.md), ``[camera]``
+(docs/vision.md, Disturbances) and ``[sensor_loss]`` (docs/failsafe.md) of
+``mjland.config.Config``.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from mjland.config.checks import (
     check_nonneg,
 )
 from mjland.config.choices import SEA_STATE_CODES, TURBULENCE_LEVELS
-from mjland.config.limits import IMU_NOISE_SCALE_MAX, MAX_TIME_CAP_S, WIND_MAX_MPS
+from mjland.config.limits import H0_MAX_M, IMU_NOISE_SCALE_MAX, MAX_TIME_CAP_S, WIND_MAX_MPS
 
 
 @dataclass(frozen=True)
@@ -200,3 +201,29 @@ class ImuConfig:
         check_in_range("imu", "noise_scale", self.noise_scale, 0.0, IMU_NOISE_SCALE_MAX)
         check_in_range("imu", "attitude_kp", self.attitude_kp, 0.0, 10.0)
         check_int("imu", "seed", self.seed, 0)
+
+
+@dataclass(frozen=True)
+class SensorLossConfig:
+    """A loss of the flow sensor injected into the world (docs/failsafe.md): off by default.
+
+    The loss begins at the first control step at or after ``after_s`` (s of the landing)
+    where the camera is at most ``below_m`` above the deck (a world event: the trigger may
+    read the truth, the vehicle never does), and lasts ``duration_s``. The camera then
+    sees black frames (the vision sensor) or the synthetic sensor gives no valid value.
+    ``duration_s`` 0: no loss.
+    """
+
+    duration_s: float = 0.0
+    after_s: float = 0.0
+    below_m: float = H0_MAX_M
+
+    def __post_init__(self):
+        check_in_range("sensor_loss", "duration_s", self.duration_s, 0.0, MAX_TIME_CAP_S)
+        check_in_range("sensor_loss", "after_s", self.after_s, 0.0, MAX_TIME_CAP_S)
+        check_in_range("sensor_loss", "below_m", self.below_m, 0.0, H0_MAX_M, lo_open=True)
+
+    @property
+    def enabled(self) -> bool:
+        """A loss is injected."""
+        return self.duration_s > 0.0

@@ -13,7 +13,14 @@ from pathlib import Path
 from typing import Any
 
 from mjland.config.checks import ConfigError
-from mjland.config.disturbances import CameraConfig, ImuConfig, MotorsConfig, SeaConfig, WindConfig
+from mjland.config.disturbances import (
+    CameraConfig,
+    ImuConfig,
+    MotorsConfig,
+    SeaConfig,
+    SensorLossConfig,
+    WindConfig,
+)
 from mjland.config.files import read_toml
 from mjland.config.sections import (
     BaselinesConfig,
@@ -52,6 +59,7 @@ class Config:
     wind: WindConfig = field(default_factory=WindConfig)
     motors: MotorsConfig = field(default_factory=MotorsConfig)
     imu: ImuConfig = field(default_factory=ImuConfig)
+    sensor_loss: SensorLossConfig = field(default_factory=SensorLossConfig)
 
     def __post_init__(self):
         dt = self.scene.control_dt_s

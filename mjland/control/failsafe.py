@@ -1,8 +1,10 @@
 """The sensor-loss failsafe: a supervisor between whatever controller flies and the vehicle.
 
 It sees only what a real vehicle has: each measurement's ``valid`` flag and flow ``x``
-(1/s), the controller's command ``u`` (m/s^2 over hover) and the accelerometer's
-specific force along body z (m/s^2, +g at hover). Never the simulator's truth.
+(1/s), the controller's command ``u`` (m/s^2 over hover) and the vertical specific force
+(m/s^2, +g at hover): the accelerometer's reading turned to the world's vertical by the
+vehicle's attitude estimate, so a vehicle tilted against the wind does not read its
+thrust's tilt as a climb. Never the simulator's truth.
 
 The rule, per control step:
 
@@ -19,12 +21,14 @@ The rule, per control step:
 - **Invalid for** ``hold_after_s``: engage. The worst descent consistent with the last
   flow is ``v_w = -x H`` (x < 0: at the true height h <= H the speed is -x h <= v_w;
   before any valid measurement ``v_w = V0_MAX_MPS``). The command drives ``dv`` to
-  ``v_w`` (cancelling the worst-case descent, so the vehicle hovers in the worst case
-  and climbs otherwise): ``u = clip(K_V (v_w - dv), -a, a)`` with the deceleration
+  ``v_w + CLIMB_MPS`` (cancelling the worst-case descent and climbing away at
+  ``CLIMB_MPS`` at least, faster than a deck heaves at sea state 5, so a deck rising
+  under a vehicle lost near it does not catch it): ``u = clip(K_V (v_w + CLIMB_MPS - dv), -a, a)``
+  with the deceleration
   ``a = min(max_accel_mps2, max(A_FLOOR, SAFETY a_req, a_time))``: ``a_req`` from the
   stopping arithmetic below, ``a_time`` the one that cancels the worst case within half
-  the time left before the abort (so a run that ends "sensor lost" ends stopped). The
-  lateral hold is levelled (its ventral flows are stale too).
+  the time left before the abort (so a run that ends "sensor lost" ends climbing). The
+  lateral hold gets no flow (its ventral flows are stale too) and holds its wind trim.
 - **Valid again**: hand control back to the controller as it is (no reset: a controller
   that reads the measurement's ``valid`` flag skipped the invalid steps, so its state is
   from before the gap and its next pair of valid steps re-enters its adaptation window). The height bound
@@ -51,8 +55,9 @@ for the default deck), ground effect and the velocity hold's tail (``a / K_V^2``
 0.15 m). The descent speed never grows while engaged. tests/test_failsafe.py flies this
 arithmetic over the envelope on a 1-D plant.
 
-What it cannot know: a deck that heaves up into a vehicle hovering lower than the heave
-amplitude meets it at the deck's speed (<= 0.5 m/s for the default deck). And the price
+What it cannot know: the deck's motion. A deck heaving up faster than ``CLIMB_MPS`` could
+still meet a vehicle lost just above it; the sea states modelled heave at 0.6 m/s at most
+(the paper's deck: 0.5 m/s). And the price
 of not knowing h: after stopping, the vehicle climbs at up to ``-x (H - h)``, the descent
 speed times ``H / h - 1`` (2.4 m/s after a loss at 0.8 m in a descent started at 2 m,
 with H from 20 m); ``failsafe.max_start_height_m`` tightens H where the start height is
@@ -69,6 +74,7 @@ from mjland.config import H0_MAX_M, V0_MAX_MPS, FailsafeConfig
 K_V = 10.0  # 1/s: velocity hold on the accelerometer's dv (k dt = 0.1 at 100 Hz: well damped)
 A_FLOOR = 2.0  # m/s^2: the gentlest stop, when the worst case asks for less
 SAFETY = 2.0  # times the worst case's required deceleration
+CLIMB_MPS = 0.8  # m/s: the least climb while blind, above sea state 5's fastest heave (0.6 m/s)
 
 
 @dataclass
@@ -139,7 +145,10 @@ class Failsafe:
         return self._accel
 
     def command(self, valid: bool, x: float, u: float, accel_z_mps2: float) -> float:
-        """The command to fly this step, given the controller's ``u`` (rule in the module docstring)."""
+        """The command to fly this step, given the controller's ``u`` (rule in the module docstring).
+
+        ``accel_z_mps2``: the vertical specific force (world z, +g at hover) from the IMU.
+        """
         self.event = None
         dt = self.dt_s
         if valid and math.isfinite(x):
@@ -184,7 +193,7 @@ class Failsafe:
         self.stats.engagements += 1
         if self.event is None:
             self.event = "engaged"
-        self._target = self._v_down
+        self._target = self._v_down + CLIMB_MPS
         v = self._v_down - self._dv
         h_rem = self._h_last - self._fallen - self.clearance_m
         cap = self.config.max_accel_mps2
@@ -213,4 +222,4 @@ def make_failsafe(config, scene) -> Failsafe:
     )
 
 
-__all__ = ["Failsafe", "FailsafeStats", "make_failsafe", "K_V", "A_FLOOR", "SAFETY"]
+__all__ = ["Failsafe", "FailsafeStats", "make_failsafe", "A_FLOOR", "CLIMB_MPS", "K_V", "SAFETY"]

@@ -22,12 +22,16 @@ from typing import Any
 
 import numpy as np
 
-from mjland.config import CameraConfig, Config, SensorConfig
+from mjland.config import CameraConfig, Config, SensorConfig, SensorLossConfig
 from mjland.estimation.attitude import AttitudeParams
 from mjland.interfaces import FlowEstimator
 from mjland.vision.estimators import VisionEstimator
 from mjland.vision.flow import FlowParams
 from mjland.vision.measurement import FlowMeasurement
+from mjland.vision.sensor_loss import LossWindow
+
+#: The reason an injected loss gives (``[sensor_loss]``).
+INJECTED_LOSS = "sensor loss (injected)"
 
 #: The scene's deck box (models/platform.xml): the camera skips drawing the ground it hides.
 DECK_GEOM = "deck"
@@ -46,21 +50,29 @@ def snr_db(x_true: np.ndarray, x_est: np.ndarray) -> float:
 
 
 class SyntheticSensor:
-    """True flow and ventral flows plus white Gaussian noise of ``sigma`` (paper section IV)."""
+    """True flow and ventral flows plus white Gaussian noise of ``sigma`` (paper section IV).
+
+    ``loss``: an injected loss (``[sensor_loss]``), during which it gives its last value, invalid.
+    """
 
     #: No camera: no frame to draw.
     last_frame = None
 
-    def __init__(self, snr_db: float, x_ref_rms: float, rng: np.random.Generator):
+    def __init__(self, snr_db: float, x_ref_rms: float, rng: np.random.Generator,
+                 loss: SensorLossConfig | None = None):
         if not math.isfinite(snr_db):
             raise ValueError(f"sensor.snr_db: must be finite, got {snr_db!r}")
         self.sigma = noise_sigma(snr_db, x_ref_rms)
         self.rng = rng
-        self.invalid_frames = 0  # it never gives an invalid measurement
+        self.loss = LossWindow(loss or SensorLossConfig())
+        self.invalid_frames = 0  # only an injected loss gives an invalid measurement
+        self._held = FlowMeasurement(0.0, valid=False, reason=INJECTED_LOSS)
 
     def reset(self) -> None:
         """Nothing to forget: the noise stream continues (``reseed`` repeats one)."""
         self.invalid_frames = 0
+        self.loss.reset()
+        self._held = FlowMeasurement(0.0, valid=False, reason=INJECTED_LOSS)
 
     def reseed(self, seed: int) -> None:
         """Start the noise stream of ``seed`` afresh (as a new sensor built with that seed)."""
@@ -73,11 +85,17 @@ class SyntheticSensor:
         """``scene.true_flow`` and ``scene.true_ventral_flow`` plus independent noise."""
         n = self.rng.standard_normal(3) * self.sigma
         vx, vy = scene.true_ventral_flow
-        return FlowMeasurement(
+        m = FlowMeasurement(
             divergence=float(scene.true_flow + n[0]),
             ventral_x=float(vx + n[1]),
             ventral_y=float(vy + n[2]),
         )
+        if self.loss.config.enabled and self.loss.active(scene.time_s, scene.height_m):
+            self.invalid_frames += 1
+            h = self._held
+            return FlowMeasurement(h.divergence, h.ventral_x, h.ventral_y, valid=False, reason=INJECTED_LOSS)
+        self._held = m
+        return m
 
 
 class VisionSensor:
@@ -101,6 +119,7 @@ class VisionSensor:
         estimator: FlowEstimator | None = None,
         camera: CameraConfig | None = None,
         seed: int = 0,
+        loss: SensorLossConfig | None = None,
     ):
         from mjland.vision.camera import Camera
         from mjland.vision.camera_effects import CameraEffects
@@ -129,6 +148,7 @@ class VisionSensor:
             deck_normal=config.deck_normal,
             latency_steps=math.ceil(config.latency_compensation_s / self.control_dt_s - 1e-9),
         )
+        self.loss = LossWindow(loss or SensorLossConfig())  # an injected loss: black frames
         # The camera's imperfections (None: off, the frames go to the estimator as rendered).
         self.camera_config = camera or CameraConfig()
         self.effects: CameraEffects | None = None
@@ -150,6 +170,7 @@ class VisionSensor:
         self.last_reason = ""
         self._last = FlowMeasurement(0.0, valid=False, reason="no frame yet")
         self._pipeline: deque = deque()  # (step due at the estimator, frame) of frames in flight
+        self.loss.reset()
         if self.effects is not None:
             self.effects.reset()
 
@@ -178,7 +199,7 @@ class VisionSensor:
             return self._last
         self.frame_count += 1
         try:
-            frame = self.camera.render_gray(scene.data)
+            frame = self._render(scene)
         except Exception as exc:  # (any render failure is an invalid frame, not the run's end)
             h = self.estimator.update(None, dt, gyro, accel)
             return self._count_invalid(h, f"render failed: {type(exc).__name__}: {exc}")
@@ -192,7 +213,7 @@ class VisionSensor:
         if k % self.config.frame_divisor == 0:
             self.frame_count += 1
             try:
-                rendered = self.camera.render_gray(scene.data)
+                rendered = self._render(scene)
             except Exception as exc:  # (any render failure is an invalid frame, not the run's end)
                 failed = f"render failed: {type(exc).__name__}: {exc}"
             else:
@@ -210,6 +231,13 @@ class VisionSensor:
             self._last = h
             return h
         return self._estimate(frame, dt, gyro, accel)
+
+    def _render(self, scene: Any) -> np.ndarray:
+        """The camera's frame; black while an injected loss is on (``[sensor_loss]``)."""
+        frame = self.camera.render_gray(scene.data)
+        if self.loss.config.enabled and self.loss.active(scene.time_s, scene.height_m):
+            return np.zeros_like(frame)
+        return frame
 
     def _estimate(self, frame, dt: float, gyro: Any, accel: Any) -> FlowMeasurement:
         """The estimator's update on a frame that reached it; an invalid result is counted."""
@@ -275,9 +303,11 @@ def make_sensor(config: Config, scene: Any, seed: int, *, estimator: FlowEstimat
             f"sensor.kind: a flow estimator works on camera frames: use 'vision', got {s.kind!r}"
         )
     if s.kind == "synthetic":
-        return SyntheticSensor(s.snr_db, abs(config.run.x_ref), np.random.default_rng(seed))
+        return SyntheticSensor(s.snr_db, abs(config.run.x_ref), np.random.default_rng(seed),
+                               loss=config.sensor_loss)  # fmt: skip
     if s.kind == "vision":
         return VisionSensor(
-            scene, s, config.scene.control_dt_s, estimator=estimator, camera=config.camera, seed=seed
+            scene, s, config.scene.control_dt_s, estimator=estimator, camera=config.camera, seed=seed,
+            loss=config.sensor_loss,
         )
     raise ValueError(f"sensor.kind: got {s.kind!r}; allowed: 'vision', 'synthetic'")

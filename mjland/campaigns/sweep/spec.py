@@ -70,12 +70,19 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "h0_m": ("run", "h0_m"),
     "v0_mps": ("run", "v0_mps"),
     "deck_seed": ("platform", "seed"),
+    # The deck's surface: a procedural family and its seed (a vision landing sees it).
+    "texture": ("platform", "texture"),
+    "texture_seed": ("platform", "texture_seed"),
     "snr_db": ("sensor", "snr_db"),
     "x_ref": ("run", "x_ref"),
     "k_b": ("ground_effect", "k_b"),
     "sensor": ("sensor", "kind"),
     "scheme": ("run", "scheme"),
     "noise_seed": ("run", "seed"),
+    # An injected loss of the flow sensor (docs/failsafe.md).
+    "loss_after_s": ("sensor_loss", "after_s"),
+    "loss_below_m": ("sensor_loss", "below_m"),
+    "loss_duration_s": ("sensor_loss", "duration_s"),
     # At sea (docs/at_sea.md).
     "sea_state": ("sea", "state"),
     "wind_mps": ("wind", "mean_speed_mps"),
@@ -100,6 +107,9 @@ class SweepError(ConfigError):
 
 
 _INT64 = 2**63
+#: The most landings one sweep may fly (draws x combinations): about a day of synthetic landings
+#: on two cores, far past any campaign here; a larger ``n`` is a typo, refused before any work.
+MAX_LANDINGS = 100_000
 #: Above this many combinations of range ends, each variable's ends are tried alone.
 MAX_CORNERS = 4096
 
@@ -196,6 +206,11 @@ class SweepSpec:
             if len(_ends({"choice": values})) != len(values):
                 raise SweepError(f"cross.{name}: a value is listed twice in {values!r}")
         self._check_conditions()
+        if self.landings > MAX_LANDINGS:
+            raise SweepError(
+                f"sweep.n: {self.n} draws x {len(self.combinations())} combinations = "
+                f"{self.landings} landings; at most {MAX_LANDINGS} per sweep"
+            )
         Config().with_overrides(self.base)  # refuse unknown base keys now, not per landing
         for values in self.corners():  # and any value, over each whole range, that no landing takes
             try:
