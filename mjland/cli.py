@@ -224,19 +224,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     land = sub.add_parser("land", help="fly one landing")
     _scenario_args(land)
-    land.add_argument("--out", metavar="DIR", help="run folder (default: a new one under runs/)")
+    land.add_argument("--out", metavar="DIR",
+                      help="run folder (default: a new one under ./runs/ of the current folder)")  # fmt: skip
     land.add_argument("--no-record", action="store_true", help="skip the Rerun recording")
     land.add_argument("--force", action="store_true", help="replace a run already in --out")
     land.set_defaults(func=_cmd_land)
 
     train = sub.add_parser("train", help="fit the offline Koopman model from sim data")
-    train.add_argument("--out", metavar="FILE", help="model file (.npz)")
+    train.add_argument("--out", metavar="FILE", help="model file (.npz; default: "
+                       "models/koopman_<observables>.npz of the current folder)")  # fmt: skip
     train.add_argument("--seed", type=_nonneg_int("--seed"), default=0)
     train.add_argument("--observables", choices=("paper", "affine"), default="affine")
     train.set_defaults(func=_cmd_train)
 
     compare = sub.add_parser("compare", help="TTAC, ETAC, ETC on the paper's Table I scenario")
-    compare.add_argument("--out", metavar="DIR", default="runs/compare")
+    compare.add_argument("--out", metavar="DIR", default="runs/compare",
+                         help="output folder (default: runs/compare of the current folder)")  # fmt: skip
     compare.add_argument("--sensor", choices=("synthetic", "vision", "both"), default="both")
     compare.add_argument("--workers", type=_nonneg_int("--workers"), default=0)
     compare.add_argument("--quick", action="store_true", help="shortened scenario (tests)")
@@ -265,7 +268,8 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE.toml", help="sweep file: distributions + base")
     p.add_argument("--n", type=_nonneg_int("--n"), default=None, help="number of landings")
     p.add_argument("--seed", type=_nonneg_int("--seed"), default=None)
-    p.add_argument("--out", metavar="DIR", default=None)
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="sweep folder (default: runs/sweep-seed<SEED>-n<N> of the current folder)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--ray-address", default=None, metavar="ADDR")
     p.add_argument("--workers", type=_nonneg_int("--workers"), default=0)

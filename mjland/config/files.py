@@ -27,10 +27,18 @@ def dump_toml(config) -> str:
 
 
 def resolve_path(path: str) -> Path:
-    """A config path: absolute as given, else relative to the repo root if it exists there."""
-    from mjland.paths import REPO_ROOT
+    """A config path: as given if absolute or found from the current folder, else a shipped file.
+
+    ``models/NAME`` names mjland's own file (``mjland.paths.MODELS_DIR``: the installed
+    package data, or the repository's models/); any other relative path not found here names
+    the file in the source tree if there is one, else stays as given (its error names it).
+    """
+    from mjland.paths import MODELS_DIR, REPO_ROOT
 
     p = Path(path)
     if p.is_absolute() or p.exists():
         return p
-    return REPO_ROOT / p
+    if p.parts[:1] == ("models",):
+        return MODELS_DIR.joinpath(*p.parts[1:])
+    in_tree = REPO_ROOT / p
+    return in_tree if in_tree.exists() else p

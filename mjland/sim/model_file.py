@@ -57,8 +57,8 @@ def load_model(
     p = Path(path)
     if not p.is_file():
         raise SceneModelError(
-            f"scene.model_path: model file not found: {p} (the default is models/scene.xml "
-            "in the mjland repository)"
+            f"scene.model_path: model file not found: {p} (the default, models/scene.xml, "
+            "ships with mjland)"
         )
     try:
         if textures and deck_texture is None and edit is None:
