@@ -19,7 +19,6 @@ import sys
 import tomllib
 from pathlib import Path
 
-from mjland import __version__
 from mjland.config import SCHEMES, SENSORS, Config, load_toml
 from mjland.config.presets import load_preset, preset_names, preset_summary
 from mjland.errors import InputError
@@ -43,6 +42,29 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # one line, not argparse's usage block
         raise UsageError(message)
+
+
+def package_version() -> str:
+    """The installed distribution's version (importlib.metadata); a bare source tree says so."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mjland")
+    except PackageNotFoundError:  # the source tree on sys.path, never installed
+        from mjland import __version__
+
+        return f"{__version__} (source tree, not installed)"
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: reads the installed metadata only when asked (importlib.metadata costs 30 ms)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest, nargs=0, default=default, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"mjland {package_version()}")
+        parser.exit()
 
 
 def _finite_float(name: str):
@@ -218,7 +240,7 @@ def _cmd_sweep(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     p = _Parser(prog="mjland", description=__doc__.splitlines()[0])
-    p.add_argument("--version", action="version", version=f"mjland {__version__}")
+    p.add_argument("--version", action=_VersionAction, help="print the installed version and exit")
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -241,7 +263,9 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", metavar="DIR", default="runs/compare",
                          help="output folder (default: runs/compare of the current folder)")  # fmt: skip
     compare.add_argument("--sensor", choices=("synthetic", "vision", "both"), default="both")
-    compare.add_argument("--workers", type=_nonneg_int("--workers"), default=0)
+    compare.add_argument("--workers", type=_nonneg_int("--workers"), default=0, metavar="N",
+                         help="landings at a time: 0 (the default) one per CPU core, 1 one after "
+                              "another in this process")  # fmt: skip
     compare.add_argument("--quick", action="store_true", help="shortened scenario (tests)")
     compare.set_defaults(func=_cmd_compare)
 
@@ -272,7 +296,10 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
                    help="sweep folder (default: runs/sweep-seed<SEED>-n<N> of the current folder)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--ray-address", default=None, metavar="ADDR")
-    p.add_argument("--workers", type=_nonneg_int("--workers"), default=0)
+    p.add_argument("--workers", type=_nonneg_int("--workers"), default=0, metavar="N",
+                   help="landings at a time: 0 (the default) one per CPU core, 1 one after another "
+                        "in this process; with --backend ray, the CPUs of the Ray cluster started "
+                        "here (0: every core; unused with --ray-address)")  # fmt: skip
 
 
 def _one_line(text: str) -> str:
