@@ -2,7 +2,7 @@
 
 import pytest
 
-from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, AT_SEA_VEHICLE, CAMERA_CONDITIONS, CONDITIONS
+from mjland.campaigns.sweep.conditions import AT_SEA_LADDER, CAMERA_CONDITIONS, CONDITIONS
 from mjland.campaigns.sweep.matrix import success_matrix, write_matrix
 from mjland.campaigns.sweep.runner import run_sweep, sweep_fingerprint
 from mjland.campaigns.sweep.spec import SweepError, SweepSpec, load_sweep
@@ -13,10 +13,11 @@ VARY = {"deck_seed": {"integers": [0, 1000]}}
 
 def test_every_shipped_condition_is_a_valid_configuration_and_calm_is_the_paper():
     assert AT_SEA_LADDER["calm"] == {}
-    for name, over in AT_SEA_LADDER.items():
+    for name, over in CONDITIONS.items():
         cfg = Config().with_overrides(over)
-        if cfg.wind.enabled:  # every windy condition flies the integral lateral hold
-            assert cfg.vehicle.lateral_hold_ki == AT_SEA_VEHICLE["lateral_hold_ki"], name
+        # A condition sets the world only: the vehicle and its controllers fly their defaults.
+        assert "vehicle" not in over and cfg.vehicle == Config().vehicle, name
+        assert cfg.run == Config().run and cfg.mpc == Config().mpc, name
     top = Config().with_overrides(AT_SEA_LADDER["ss5_wind10"])
     assert (top.sea.state, top.wind.mean_speed_mps, top.imu.enabled) == (5, 10.0, True)
     assert top.motors.time_constant_s == 0.03 and top.wind.turbulence == "moderate"

@@ -18,12 +18,9 @@ a 10 m/s wind (docs/at_sea.md; each part's model and numbers are there):
   sigma_u 3 m/s): issue 17's target condition;
 - ``ss5_wind10``: sea state 5, 10 m/s with moderate turbulence, IMU noise and lag.
 
-Every windy condition flies the vehicle's lateral hold with an integral and a 30 deg tilt
-limit (``AT_SEA_VEHICLE``): the default proportional hold limited to 10 deg cannot hold
-station in a steady wind; and every lagged one has the inner loop invert its rotors'
-nominal 30 ms lag (``vehicle.motor_time_constant_s``): without it the lag alone breaks the
-terminal phase of ETAC and TTAC (docs/at_sea.md, 8.3 and 8.6). The outer controllers (ETAC
-and the others) keep their default configuration.
+A condition sets the world only: the vehicle and its controllers fly their defaults in
+every one (the lateral hold's integral and 30 deg tilt limit, the inversion of the rotors'
+own nominal lag, the settling hover that finds the wind trim before t = 0).
 
 Camera imperfections (``CAMERA_IMPERFECT``: every effect of ``[camera]`` at once, with the
 sensor compensating the frame latency it knows) make two more worlds, for the vision sensor
@@ -37,20 +34,16 @@ from __future__ import annotations
 
 from typing import Any
 
-#: The vehicle's inner-loop settings in wind (not the outer controller's).
-AT_SEA_VEHICLE: dict[str, Any] = {"lateral_hold_ki": 0.1, "max_tilt_deg": 30.0}
 MOTOR_LAG_S = 0.03
 
 
 def _imperfect() -> dict[str, dict[str, Any]]:
-    """IMU noise and rotor lag, with the inner loop inverting its rotors' nominal lag."""
-    return {"imu": {"enabled": True}, "motors": {"time_constant_s": MOTOR_LAG_S},
-            "vehicle": {"motor_time_constant_s": MOTOR_LAG_S}}  # fmt: skip
+    """IMU noise and rotor lag."""
+    return {"imu": {"enabled": True}, "motors": {"time_constant_s": MOTOR_LAG_S}}
 
 
 def _windy(sea_state: int, wind_mps: float, turbulence: str) -> dict[str, dict[str, Any]]:
     out = _imperfect()
-    out["vehicle"].update(AT_SEA_VEHICLE)
     return {
         "sea": {"state": sea_state},
         "wind": {"mean_speed_mps": wind_mps, "turbulence": turbulence},
@@ -94,4 +87,4 @@ CAMERA_CONDITIONS: dict[str, dict[str, dict[str, Any]]] = {
 #: Every shipped condition by name.
 CONDITIONS: dict[str, dict[str, dict[str, Any]]] = {**AT_SEA_LADDER, **CAMERA_CONDITIONS}
 
-__all__ = ["AT_SEA_LADDER", "AT_SEA_VEHICLE", "CAMERA_CONDITIONS", "CAMERA_IMPERFECT", "CONDITIONS"]
+__all__ = ["AT_SEA_LADDER", "CAMERA_CONDITIONS", "CAMERA_IMPERFECT", "CONDITIONS", "MOTOR_LAG_S"]

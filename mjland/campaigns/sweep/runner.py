@@ -131,6 +131,10 @@ def _run(spec: SweepSpec, out: Path, backend: str, workers: int, ray_address: st
             from mjland.campaigns.sweep.matrix import write_matrix
 
             write_matrix(rows, out, list(spec.cross["scheme"]), list(spec.cross["condition"]))
+        from mjland.campaigns.sweep.losses import LOSS_VARIABLES, write_losses
+
+        if any(v in spec.vary or v in spec.cross for v in LOSS_VARIABLES) or "sensor_loss" in spec.base:
+            write_losses(rows, out, tuple(spec.cross))
     return rows
 
 
