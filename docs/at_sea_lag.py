@@ -1,9 +1,10 @@
-"""Rotor lag against ETAC's terminal phase (docs/at_sea.md, 8.6): synthetic landings, seeds 1000-1005.
+"""Rotor lag against ETAC's terminal phase (docs/at_sea.md, "Motor lag"): synthetic landings, seeds 1000-1005.
 
     .venv/bin/python docs/at_sea_lag.py
 
-Prints, per (true rotor time constant, the inner loop's nominal one), each landing's outcome
-and touchdown speed (m/s; "s" = soft).
+Each seed sets every seed a landing draws from: the noise (``run.seed``) and the deck
+(``platform.seed``). Prints, per (true rotor time constant, the inner loop's nominal one),
+each landing's outcome and touchdown speed (m/s; "s" = soft).
 """
 
 from mjland.config import Config
@@ -15,7 +16,7 @@ CASES = [(0.0, 0.0), (0.01, 0.0), (0.02, 0.0), (0.03, 0.0), (0.03, 0.03), (0.05,
 for tau, comp in CASES:
     out = []
     for seed in range(1000, 1006):
-        over = {"run": {"seed": seed}, "motors": {"time_constant_s": tau},
+        over = {"run": {"seed": seed}, "platform": {"seed": seed}, "motors": {"time_constant_s": tau},
                 "vehicle": {"motor_time_constant_s": comp}}  # fmt: skip
         m = land(Config().with_overrides(over), record=False).metrics
         speed = m["touchdown_speed_mps"]

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from purity import heavy_imports
 
 from mjland.campaigns.sweep.matrix import why_not_soft
 from mjland.config import Config, ConfigError
@@ -172,3 +173,8 @@ def test_the_failsafe_reads_the_vertical_from_the_attitude():
     g = s.vehicle_params.gravity_mps2
     assert abs(s.accelerometer[2] - g) > 0.5  # body z: thrust and the tilted rotor plane's drag
     assert s.vertical_specific_force_mps2 == pytest.approx(g, abs=0.1)
+
+
+def test_the_hover_the_loss_window_and_the_loss_table_are_pure():
+    modules = ("mjland.control.preroll", "mjland.vision.sensor_loss", "mjland.campaigns.sweep.losses")
+    assert heavy_imports(*modules) == []

@@ -1,0 +1,56 @@
+"""Why the landings of committed sweeps were not soft, and where they met the deck.
+
+    .venv/bin/python docs/sweep_breakdown.py docs/sweeps/at_sea_target [docs/sweeps/...]
+
+Prints, per sweep (per scheme and condition where it crosses them): soft landings, the
+failures by first reason (as matrix.md names them), impacts above 0.5 m/s (whoever flew),
+landings the failsafe engaged in, and the touchdowns' normal speed, tilt to the deck and
+offset from the deck's centre (p50 / p90). The docs quote these figures.
+"""
+
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from mjland.campaigns.doc_tables import results_rows
+from mjland.campaigns.sweep.matrix import why_not_soft
+from mjland.results.metrics import is_soft
+
+
+def _pcts(rows, key):
+    v = np.array([r[key] for r in rows if isinstance(r.get(key), float)])
+    return "-" if not v.size else f"{np.median(v):.3g} / {np.percentile(v, 90):.3g}"
+
+
+def _above(row, key, limit):
+    return isinstance(row.get(key), float) and row[key] > limit
+
+
+def breakdown(folder: Path) -> str:
+    rows = results_rows(folder)
+    keys = [k for k in ("scheme", "condition") if k in rows[0] and len({r[k] for r in rows}) > 1]
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
+    out = [f"## {folder}"]
+    for g, rs in groups.items():
+        fails = Counter(why_not_soft(r) for r in rs if not is_soft(r))
+        impacts = sum(_above(r, "touchdown_speed_mps", 0.5) for r in rs)
+        engaged = sum(_above(r, "failsafe_engagements", 0.0) for r in rs)
+        name = " / ".join(map(str, g)) or "all"
+        out.append(
+            f"{name}: soft {sum(is_soft(r) for r in rs)}/{len(rs)}; not soft: "
+            f"{', '.join(f'{k} {v}' for k, v in fails.most_common()) or '-'}; "
+            f"impacts > 0.5 m/s {impacts}; failsafe engaged {engaged}; "
+            f"touchdown normal speed p50/p90 {_pcts(rs, 'touchdown_speed_mps')} m/s, "
+            f"tilt to deck {_pcts(rs, 'vehicle_tilt_to_deck_deg')} deg, "
+            f"offset {_pcts(rs, 'touchdown_offset_m')} m"
+        )
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    for arg in sys.argv[1:]:
+        print(breakdown(Path(arg)))
