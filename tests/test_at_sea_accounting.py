@@ -178,3 +178,36 @@ def test_the_failsafe_reads_the_vertical_from_the_attitude():
 def test_the_hover_the_loss_window_and_the_loss_table_are_pure():
     modules = ("mjland.control.preroll", "mjland.vision.sensor_loss", "mjland.campaigns.sweep.losses")
     assert heavy_imports(*modules) == []
+
+
+# -- decks that differ ---------------------------------------------------------------------
+
+
+def test_the_deck_texture_varies_across_a_sweeps_draws():
+    from mjland.campaigns.sweep.spec import SweepSpec
+    from mjland.sim.deck_texture import deck_texture_for
+
+    vary = {"texture": {"choice": ["noise", "grid", "dots", "grain", "cellular"]},
+            "texture_seed": {"integers": [1000, 1000000]}}  # fmt: skip
+    spec = SweepSpec(n=6, vary=vary)
+    platforms = [Config().with_overrides(spec.overrides(i)).platform for i in range(spec.n)]
+    assert len({p.texture_seed for p in platforms}) == spec.n and len({p.texture for p in platforms}) > 1
+    images = [deck_texture_for(p) for p in platforms]
+    assert all(img is not None for img in images)
+    for i in range(1, len(images)):
+        assert not np.array_equal(images[0], images[i])
+
+
+def test_every_committed_vision_campaign_draws_its_texture():
+    from mjland.campaigns.doc_tables import repo_root
+    from mjland.campaigns.sweep.spec import load_sweep
+
+    files = sorted((repo_root() / "docs" / "sweeps").glob("*.toml"))
+    vision = []
+    for f in files:
+        spec = load_sweep(f)
+        kinds = spec.cross.get("sensor") or [spec.base.get("sensor", {}).get("kind", "synthetic")]
+        if "vision" in kinds:
+            vision.append(f.name)
+            assert "texture" in spec.vary and "texture_seed" in spec.vary, f.name
+    assert len(vision) >= 8
