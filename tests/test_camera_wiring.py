@@ -124,12 +124,14 @@ FAULTS = {"read_noise_dn": 2.0, "shot_noise_dn": 0.05, "latency_s": 0.03, "drop_
 @pytest.mark.render
 def test_a_vision_landing_with_camera_faults_lands_softly_when_the_latency_is_compensated():
     # Evaluation seed 1000, Table I's start, the default configuration plus camera noise, 30 ms
-    # latency and 2 % dropped frames (README). Measured: without compensation a timeout after a
-    # 0.71 m rebound; with sensor.latency_compensation_s = 0.03 soft at 0.030 m/s, RMSE 0.0022.
+    # latency and 2 % dropped frames (README). The estimator compensates its camera's nominal
+    # latency by default (sensor.latency_compensation_s = "nominal"); set to 0, the landing
+    # timed out after a 0.71 m rebound (README, Vision).
     from mjland.landing import land
 
     base = {"sensor": {"kind": "vision"}, "run": {"seed": 1000}, "platform": {"seed": 1000}, "camera": FAULTS}
-    cfg = Config().with_overrides({**base, "sensor": {"kind": "vision", "latency_compensation_s": 0.03}})
+    cfg = Config().with_overrides(base)
+    assert cfg.sensor.latency_s(cfg.camera.latency_s) == 0.03
     m = land(cfg, record=False).metrics
     assert m["outcome"] == "touchdown" and m["soft"] is True, m
     assert m["touchdown_speed_mps"] == pytest.approx(0.030, abs=0.005)

@@ -30,7 +30,7 @@ def test_the_camera_conditions_are_their_twins_with_every_camera_effect_on():
         cam = Config().with_overrides(merge_overrides(base, over))  # as a sweep layers them
         ref = Config().with_overrides(merge_overrides(base, AT_SEA_LADDER[twin]))
         assert cam.camera.effects_params().enabled and cam.camera.latency_s > 0.0, name
-        assert cam.sensor.latency_compensation_s == cam.camera.latency_s  # the sensor knows its delay
+        assert cam.sensor.latency_s(cam.camera.latency_s) == cam.camera.latency_s  # it knows its delay
         assert cam.sensor.kind == "vision"
         # Everything but the camera and the sensor's compensation is the twin's world.
         for section in ("sea", "wind", "motors", "imu", "vehicle", "run", "platform"):

@@ -171,14 +171,21 @@ class SensorConfig:
     # The deck normal: "gravity" (world down by the attitude: a deck that only heaves) or
     # "homography" (fused from the images' plane-induced homographies: a rolling deck).
     deck_normal: str = "gravity"
-    # The frame latency the estimator knows of (a camera's timestamps give it; [camera]
-    # latency_s is the world's): it runs that far behind on the IMU and predicts the rest.
-    latency_compensation_s: float = 0.0
+    # The frame latency the estimator knows of (a camera's timestamps give it): it runs that
+    # far behind on the IMU and predicts the rest. "nominal": the camera's own, [camera]
+    # latency_s (0 by default); a number: an estimator that assumes another.
+    latency_compensation_s: float | str = NOMINAL
 
     def __post_init__(self):
         check_choice("sensor", "kind", self.kind, SENSORS)
         check_choice("sensor", "deck_normal", self.deck_normal, DECK_NORMALS)
-        check_nonneg("sensor", "latency_compensation_s", self.latency_compensation_s, 0.5)
+        if self.latency_compensation_s != NOMINAL:
+            if isinstance(self.latency_compensation_s, str):
+                raise ConfigError(
+                    f"sensor.latency_compensation_s: must be {NOMINAL!r} or a number in [0, 0.5], "
+                    f"got {self.latency_compensation_s!r}"
+                )
+            check_nonneg("sensor", "latency_compensation_s", self.latency_compensation_s, 0.5)
         # -20 dB: noise ten times the signal; 120 dB: a millionth of it (noise-free for all uses).
         check_in_range("sensor", "snr_db", self.snr_db, -20.0, 120.0)
         check_int("sensor", "width", self.width, 16, IMAGE_MAX_W)
@@ -193,6 +200,11 @@ class SensorConfig:
                 f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
             )
 
+
+    def latency_s(self, camera_latency_s: float) -> float:
+        """The latency the estimator compensates, given the camera's own (``[camera] latency_s``)."""
+        tau = self.latency_compensation_s
+        return float(camera_latency_s) if tau == NOMINAL else float(tau)
 
 @dataclass(frozen=True)
 class KoopmanConfig:

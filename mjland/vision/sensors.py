@@ -138,6 +138,7 @@ class VisionSensor:
             slope_order=config.slope_order,
         )
         gravity = float(-scene.model.opt.gravity[2])  # a model constant, not the state
+        latency = (camera or CameraConfig()).latency_s  # the camera's nominal delay, as its timestamps give
         self.estimator: FlowEstimator = estimator or VisionEstimator(
             self.camera.intrinsics,
             self.camera.camera_from_body,
@@ -146,7 +147,7 @@ class VisionSensor:
             flow_params=p,
             attitude_params=AttitudeParams(gravity_mps2=gravity),
             deck_normal=config.deck_normal,
-            latency_steps=math.ceil(config.latency_compensation_s / self.control_dt_s - 1e-9),
+            latency_steps=math.ceil(config.latency_s(latency) / self.control_dt_s - 1e-9),
         )
         self.loss = LossWindow(loss or SensorLossConfig())  # an injected loss: black frames
         # The camera's imperfections (None: off, the frames go to the estimator as rendered).

@@ -53,7 +53,8 @@ def _windy(sea_state: int, wind_mps: float, turbulence: str) -> dict[str, dict[s
 
 #: Every camera effect at once (docs/vision.md, "Camera imperfections", the values of its
 #: disturbance table): pixel noise, lighting drift, an exposure step mid-descent, 10 ms motion
-#: blur, 2 % dropped frames and 30 ms latency, which the sensor compensates (it knows its delay).
+#: blur, 2 % dropped frames and 30 ms latency, which the sensor compensates by default (it knows
+#: its camera's delay).
 CAMERA_IMPERFECT: dict[str, dict[str, Any]] = {
     "camera": {
         "read_noise_dn": 2.0, "shot_noise_dn": 0.05,
@@ -61,7 +62,6 @@ CAMERA_IMPERFECT: dict[str, dict[str, Any]] = {
         "light_step_time_s": 6.0, "light_step_gain": 0.6, "light_step_offset_dn": 10.0,
         "blur_exposure_s": 0.01, "drop_probability": 0.02, "latency_s": 0.03,
     },
-    "sensor": {"latency_compensation_s": 0.03},
 }  # fmt: skip
 
 
