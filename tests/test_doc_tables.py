@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from mjland.campaigns.doc_tables import ladder_table, markdown_tables, refresh, render, repo_root
+from mjland.campaigns.doc_tables import ladder_table, main, markdown_tables, refresh, render, repo_root
 
 ROOT = repo_root()
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -52,3 +52,18 @@ def test_the_ladder_counts_soft_landings_per_cell(tmp_path):
 
 def test_markdown_tables_splits_runs_of_rows():
     assert markdown_tables("| a |\n|---|\ntext\n| b |\n") == ["| a |\n|---|\n", "| b |\n"]
+
+
+def test_out_writes_the_regenerated_copy_and_leaves_the_file(tmp_path, monkeypatch):
+    art = tmp_path / "art"
+    (art / "docs").mkdir(parents=True)
+    (art / "docs" / "losses.md").write_text("| a |\n|---|\n| 7 |\n")
+    src = tmp_path / "src"
+    (src / "docs").mkdir(parents=True)
+    doc = "x\n<!-- table: copy docs/losses.md -->\n| a |\n|---|\n| 1 |\n<!-- /table -->\n"
+    (src / "docs" / "d.md").write_text(doc)
+    monkeypatch.chdir(src)
+    assert main(["--root", str(art), "--out", str(tmp_path / "q"), "docs/d.md"]) == 0
+    assert (src / "docs" / "d.md").read_text() == doc
+    assert (tmp_path / "q" / "docs" / "d.md").read_text() == doc.replace("| 1 |", "| 7 |")
+    assert main(["--check", "--root", str(art), "docs/d.md"]) == 1

@@ -11,7 +11,10 @@ Kinds: ``copy FILE [N]`` is the N-th Markdown table of FILE (from 1, default 1),
 ``results.csv``), one cell per condition with each sweep's count, in the order given
 (e.g. the synthetic and the vision ladder side by side). Paths are relative to the
 repository's root. ``python -m mjland.campaigns.doc_tables [--check] FILE...`` rewrites the
-blocks (``--check``: exits 1 naming each block that differs, writing nothing).
+blocks (``--check``: exits 1 naming each block that differs, writing nothing). ``--root DIR``
+reads the artifacts under DIR instead of the repository's root, and ``--out DIR`` writes each
+FILE's regenerated text to DIR/FILE, the FILE itself untouched (``mjland reproduce --quick``
+regenerates the docs' tables from its own artifacts this way).
 """
 
 from __future__ import annotations
@@ -119,20 +122,34 @@ def repo_root() -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m mjland.campaigns.doc_tables [--check] FILE...``."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    check = "--check" in args
-    files = [Path(a) for a in args if a != "--check"]
-    root = repo_root()
+    """``python -m mjland.campaigns.doc_tables [--check] [--root DIR] [--out DIR] FILE...``."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m mjland.campaigns.doc_tables",
+                                description="Regenerate the docs' marked tables from their artifacts.")
+    p.add_argument("--check", action="store_true", help="exit 1 naming each stale block, write nothing")
+    p.add_argument("--root", type=Path, default=None,
+                   help="where the tables' artifacts are read (default: the repository's root)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="write each FILE's regenerated text to DIR/FILE, leaving FILE as it is")
+    p.add_argument("files", nargs="+", type=Path, metavar="FILE")
+    args = p.parse_args(sys.argv[1:] if argv is None else argv)
+    root = args.root if args.root is not None else repo_root()
     stale = 0
-    for f in files:
+    for f in args.files:
         new, changed = refresh(f.read_text(), root)
         for spec in changed:
             print(f"{f}: table '{spec}' differs from its artifact")
         stale += len(changed)
-        if changed and not check:
+        if args.check:
+            continue
+        if args.out is not None:
+            target = args.out / (f.name if f.is_absolute() else f)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(new)
+        elif changed:
             f.write_text(new)
-    return 1 if (check and stale) else 0
+    return 1 if (args.check and stale) else 0
 
 
 if __name__ == "__main__":
