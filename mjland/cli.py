@@ -1,4 +1,4 @@
-"""The ``mjland`` command: land, train, compare, sweep, replay, bench.
+"""The ``mjland`` command: land, train, compare, sweep, replay, bench, reproduce.
 
 Every failure a user can cause or meet is one line on stderr, no traceback
 (``mjland --debug ...`` shows it): bad input (an option, a config value, a path, a
@@ -237,6 +237,41 @@ def _cmd_sweep(args) -> int:
     return run_sweep_cli(args)
 
 
+def _cmd_reproduce(args) -> int:
+    import tempfile
+
+    from mjland.campaigns.reproduce import plan, run_steps, select
+
+    root = None  # the repository's (mjland.campaigns.reproduce.default_root)
+    if args.quick and not args.dry_run:
+        quick_dir: Path | None = Path(tempfile.mkdtemp(prefix="mjland-reproduce-"))
+    elif args.quick:
+        quick_dir = Path(tempfile.gettempdir()) / "mjland-reproduce-XXXXXXXX"
+    else:
+        quick_dir = None
+    try:
+        steps = select(plan(root, quick_dir=quick_dir), args.only)
+    except BaseException:
+        if quick_dir is not None and not args.dry_run:
+            quick_dir.rmdir()
+        raise
+    if args.dry_run:
+        for step in steps:
+            print(f"{step.name}: {step.command()}")
+        return 0
+    if quick_dir is not None:
+        print(f"quick: writing under {quick_dir} (the committed artifacts are left as they are)")
+    failed = run_steps(steps, root)
+    if failed is not None:
+        step, status = failed
+        print(f"mjland: error: reproduce: step {step.name} failed with exit status {status} "
+              f"({step.command()}); the steps after it were not run", file=sys.stderr)  # fmt: skip
+        return status
+    where = f" under {quick_dir}" if quick_dir is not None else ""
+    print(f"reproduce: {len(steps)} step{'s' if len(steps) != 1 else ''} done{where}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     p = _Parser(prog="mjland", description=__doc__.splitlines()[0])
@@ -285,6 +320,22 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="Monte Carlo campaign of landings")
     _sweep_args(sweep)
     sweep.set_defaults(func=_cmd_sweep)
+
+    from mjland.campaigns.reproduce import QUICK_N
+
+    reproduce = sub.add_parser("reproduce", help="rebuild every committed artifact from its own command",
+                               description="Rebuild the committed sweeps, docs/compare, runs/example, "
+                               "docs/at_sea_lag.txt, docs/vision_methods.png and the docs' tables, in "
+                               "that order, each from the command written beside it "
+                               "(mjland/campaigns/reproduce.py). Runs in a clone of the repository.")
+    reproduce.add_argument("--quick", action="store_true",
+                           help=f"every step small (sweeps with --n {QUICK_N}, compare --quick) into a new "
+                                "temporary folder; the committed artifacts are left as they are")
+    reproduce.add_argument("--dry-run", action="store_true", help="print the steps' commands and exit")
+    reproduce.add_argument("--only", nargs="+", action="extend", metavar="NAME",
+                           help="only these steps (a sweep by its file's name, compare, example, "
+                                "at_sea_lag, vision_methods, doc_tables), in the plan's order")
+    reproduce.set_defaults(func=_cmd_reproduce)
     return p
 
 
