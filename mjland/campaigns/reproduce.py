@@ -196,7 +196,7 @@ def plan(root: Path | None = None, quick_dir: Path | None = None) -> list[Step]:
     png = out(VISION_METHODS_PNG)
     steps.append(Step("vision_methods", _vision_methods_argv(str(png)), (png,)))
     docs = ["README.md", *(p.relative_to(root).as_posix() for p in sorted((root / "docs").glob("*.md")))]
-    tables = DOC_TABLES
+    tables: tuple[str, ...] = DOC_TABLES
     if quick_dir is not None:  # Q's artifacts into copies of the docs under Q
         tables = (*DOC_TABLES, "--root", str(quick_dir), "--out", str(quick_dir))
     steps.append(Step("doc_tables", (*tables, *docs), tuple(out(d) for d in docs)))
