@@ -17,7 +17,7 @@ from mjland.campaigns.reproduce import QUICK_N, ReproduceError, Step, plan, run_
 
 ROOT = repo_root()
 TOMLS = sorted((ROOT / "docs" / "sweeps").glob("*.toml"))
-LAST = ["compare", "example", "at_sea_lag", "vision_methods", "doc_tables"]
+LAST = ["compare", "example", "at_sea_lag", "vision_camera_faults", "vision_methods", "doc_tables"]
 
 
 def _cli(*args, env=None):
@@ -44,6 +44,9 @@ def test_the_plan_is_every_sweep_then_compare_example_figures_and_the_doc_tables
     assert by["example"].argv == ("mjland", "land", "--sensor", "vision", "--seed", "1000", "--out",
                                   "runs/example", "--force")  # fmt: skip
     assert by["at_sea_lag"].command() == "python docs/at_sea_lag.py > docs/at_sea_lag.txt"
+    cmd = "python docs/vision_camera_faults.py > docs/vision_camera_faults.md"
+    assert by["vision_camera_faults"].command() == cmd
+    assert cmd in (ROOT / "docs" / "vision_camera_faults.py").read_text()
     docs = ["README.md", *(f"docs/{p.name}" for p in sorted((ROOT / "docs").glob("*.md")))]
     assert by["doc_tables"].argv == ("python", "-m", "mjland.campaigns.doc_tables", *docs)
     for name in LAST:  # every one of these is committed

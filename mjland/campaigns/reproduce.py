@@ -14,6 +14,8 @@ that fails. The steps, in order (the doc tables last: they are generated from th
 2. ``compare``: ``mjland compare --out docs/compare --workers 2`` (README, "Results");
 3. ``example``: ``mjland land --sensor vision --seed 1000 --out runs/example --force``;
 4. ``at_sea_lag``: ``python docs/at_sea_lag.py > docs/at_sea_lag.txt`` (48 synthetic landings);
+   ``vision_camera_faults``: ``python docs/vision_camera_faults.py > docs/vision_camera_faults.md``
+   (7 vision landings);
 5. ``vision_methods``: docs/vision.md's ``python -c "from mjland.bench.vision import
    compare_methods; print(compare_methods('docs/vision_methods.png'))"`` (about a minute);
 6. ``doc_tables``: ``python -m mjland.campaigns.doc_tables README.md docs/*.md``.
@@ -57,6 +59,7 @@ QUICK_N = 2
 COMPARE = ("mjland", "compare", "--out", "docs/compare", "--workers", "2")
 EXAMPLE = ("mjland", "land", "--sensor", "vision", "--seed", "1000", "--out", "runs/example", "--force")
 AT_SEA_LAG = ("python", "docs/at_sea_lag.py")
+CAMERA_FAULTS = ("python", "docs/vision_camera_faults.py")
 VISION_METHODS_PNG = "docs/vision_methods.png"
 DOC_TABLES = ("python", "-m", "mjland.campaigns.doc_tables")
 
@@ -193,6 +196,8 @@ def plan(root: Path | None = None, quick_dir: Path | None = None) -> list[Step]:
                       (out("runs/example"),)))  # fmt: skip
     lag = out("docs/at_sea_lag.txt")
     steps.append(Step("at_sea_lag", AT_SEA_LAG, (lag,), stdout=lag))
+    faults = out("docs/vision_camera_faults.md")
+    steps.append(Step("vision_camera_faults", CAMERA_FAULTS, (faults,), stdout=faults))
     png = out(VISION_METHODS_PNG)
     steps.append(Step("vision_methods", _vision_methods_argv(str(png)), (png,)))
     docs = ["README.md", *(p.relative_to(root).as_posix() for p in sorted((root / "docs").glob("*.md")))]
