@@ -63,7 +63,8 @@ def check_landings_start(spec: SweepSpec) -> None:
         over = spec.overrides_for(values)
         try:
             one_step = Config().with_overrides(over).scene.control_dt_s
-            over.setdefault("run", {})["max_time_s"] = one_step
+            # One control step of the landing, without the settling hover before it.
+            over.setdefault("run", {}).update(max_time_s=one_step, settle_s=0.0)
             result = land(Config().with_overrides(over), record=False)
         except InputError as exc:
             raise spec.refusal(values, exc) from None
