@@ -42,7 +42,7 @@ NOMINAL = "nominal"
 
 @dataclass(frozen=True)
 class SceneConfig:
-    """The MuJoCo scene and the control period (DESIGN.md section 1-2)."""
+    """The MuJoCo scene and the control period (docs/architecture.md, "Conventions")."""
 
     model_path: str = "models/scene.xml"
     control_dt_s: float = 0.01
@@ -93,7 +93,7 @@ class PlatformConfig:
 
 @dataclass(frozen=True)
 class GroundEffectConfig:
-    """Sanchez-Cuevas ground effect applied inside the physics (DESIGN.md section 2)."""
+    """Sanchez-Cuevas ground effect applied inside the physics (docs/architecture.md, "The world")."""
 
     enabled: bool = True
     k_b: float = 2.0
@@ -214,7 +214,8 @@ class KoopmanConfig:
     window: int = 10
     forgetting: float = 0.9
     rcond: float = 1e-2
-    # Dictionary phi(x): "paper" {x, x^2}; "affine" {x, x^2, 1} (DESIGN.md section 8);
+    # Dictionary phi(x): "paper" {x, x^2}; "affine" {x, x^2, 1} (docs/architecture.md, "Why the
+    # affine dictionary and a truncated update");
     # "poly<N>", "poly<N>_affine". Must match the model file's.
     observables: str = "affine"
     # Which columns of [A B] adapt, and how (one class each, mjland/koopman/adaptation/):

@@ -2,7 +2,8 @@
 
 Names: ``"paper"`` is the paper's ``{x, x^2}``; ``"affine"`` adds the constant 1,
 ``{x, x^2, 1}``, so the additive terms ``(zeta-1) g/h - a_p/h`` of paper eq. (1)
-have an observable to live in (DESIGN.md section 8). ``"poly<N>"`` is
+have an observable to live in (docs/architecture.md, "Why the affine dictionary and a
+truncated update"). ``"poly<N>"`` is
 ``{x, ..., x^N}`` and ``"poly<N>_affine"`` appends 1, for N = 1..6. The first entry
 is always ``x`` itself, so ``C = [1, 0, ...]`` recovers it (paper eq. Koopman_lin).
 """

@@ -1,4 +1,6 @@
-"""The Rerun layout of a landing recording, built per run from what the run recorded (DESIGN.md section 5).
+"""The Rerun layout of a landing recording, built per run from what the run recorded.
+
+What a recording holds: docs/architecture.md, "Recording".
 
 A view whose data a run lacks is left out (a synthetic-sensor run has no camera view,
 a run without invalid measurements no marker for them), so every view shown has data.

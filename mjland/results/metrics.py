@@ -134,7 +134,10 @@ def _clean(v):
 
 
 def flow_snr_db(x_true: np.ndarray, x_est: np.ndarray) -> float | None:
-    """Estimate quality as SNR: 20 log10(rms(x_true) / rms(x_est - x_true)) (DESIGN.md 6)."""
+    """Estimate quality as SNR: 20 log10(rms(x_true) / rms(x_est - x_true)).
+
+    The definition the flow-estimate targets use (docs/architecture.md, "Performance targets").
+    """
     if len(x_true) == 0:
         return None
     err = float(np.sqrt(np.mean((x_est - x_true) ** 2)))

@@ -91,7 +91,7 @@ def sum_of_sines(
 
     The paper's literal formula gives every one of the n terms the amplitude A,
     so the heave could reach n*A = 5 m; mjland scales each term by A/n so the
-    total heave stays within A (0.5 m by default), as DESIGN.md section 2 says.
+    total heave stays within A (0.5 m by default): docs/architecture.md, "The world".
     Draw order from ``np.random.default_rng(seed)``: the n frequencies, then the n phases.
     """
     rng = np.random.default_rng(seed)

@@ -1,4 +1,6 @@
-"""The vehicle's inner loop: vertical acceleration command u -> four rotor thrusts (DESIGN.md section 2).
+"""The vehicle's inner loop: vertical acceleration command u -> four rotor thrusts.
+
+The model and its conventions: docs/architecture.md, "The world" and "Conventions".
 
 Pure numpy (no MuJoCo): the Scene builds it from the model's numbers.
 Collective thrust ``F = m (g + u) / (cos roll cos pitch)`` (tilt compensated),

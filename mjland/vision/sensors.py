@@ -1,7 +1,7 @@
 """Optic-flow sensors behind one interface (``mjland.interfaces.Sensor``): ``measure(scene)``, ``reset()``.
 
 ``SyntheticSensor``: the paper's sensor, true flow plus white Gaussian noise at an
-SNR, ``sigma = rms(x_ref) / 10^(SNR/20)`` (DESIGN.md section 1), seeded.
+SNR, ``sigma = rms(x_ref) / 10^(SNR/20)`` (docs/architecture.md, "The world"), seeded.
 ``VisionSensor``: renders camera ``down`` and runs a flow estimator
 (``mjland.interfaces.FlowEstimator``; by default the vision estimator: gyro
 derotation, attitude, the inertial flow filter) on the frames and MuJoCo's IMU; on a

@@ -8,8 +8,9 @@ solvers return the fitted correction (q, p) and the rank they used. Used by
 Choices made here, and why:
 
 - The pseudo-inverse is truncated: singular values below ``rcond`` times the
-  largest are dropped (DESIGN.md section 8: untruncated, a 10-sample window of
-  nearly constant noisy data drives the model away). No matrix is inverted.
+  largest are dropped (untruncated, a 10-sample window of nearly constant noisy data
+  drives the model away: docs/architecture.md, "Why the affine dictionary and a truncated
+  update"). No matrix is inverted.
 - ``state_first`` (the law's default ``split``) corrects B only with the input's
   part outside the span of the window's lifted states (Frisch-Waugh-Lovell; on an
   excited window it equals the joint least squares). A saturated or constant input

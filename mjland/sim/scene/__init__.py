@@ -1,4 +1,6 @@
-"""The simulated world: quadrotor over a heaving deck, with named getters for the truth (DESIGN.md 1-2).
+"""The simulated world: quadrotor over a heaving deck, with named getters for the truth.
+
+Conventions and the world's model: docs/architecture.md, "Conventions" and "The world".
 
 (Importing this module imports the ``mjland`` package first, which sets MUJOCO_GL.)
 

@@ -1,4 +1,6 @@
-"""The simulated truth in SI units as named getters: one set, for the Scene and the posed scene (DESIGN 1-2).
+"""The simulated truth in SI units as named getters: one set, for the Scene and the posed scene.
+
+Who may read them: docs/architecture.md, "The truth boundary".
 
 ``KinematicTruth`` holds every getter that MjData alone answers (poses, velocities, the
 height and the flows, the IMU): ``mjland.sim.scene.Scene`` and
