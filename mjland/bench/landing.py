@@ -2,10 +2,10 @@
 
 Each landing runs in a fresh subprocess so its peak resident memory is its own
 (``ru_maxrss`` of the child) and nothing warmed up by another run is shared.
-The synthetic landing takes a third of a second and this machine is shared, so
-its real-time factor is the median of five such cold landings (their spread is
-reported beside it); the vision landing (~6 s) runs once. The ``*_at_sea`` figures fly the
-same landings with every at-sea disturbance on (``_at_sea_bench``: issue 17's target condition,
+The synthetic landing is short and the machine may be shared, so its real-time factor
+is the median of five such cold landings (their spread is reported beside it); the
+vision landing, many times longer, runs once. The ``*_at_sea`` figures fly the
+same landings with every at-sea disturbance on (``_at_sea_bench``: the at-sea target condition,
 sea state 4, 5 m/s wind with moderate turbulence, IMU noise, 30 ms rotor lag; docs/at_sea.md);
 ``rtf_vision_at_sea_camera`` adds every camera imperfection (``ss4_wind5_moderate_camera``:
 noise, lighting, blur, drops, latency), so on the vision sensor every disturbance is on.

@@ -50,10 +50,11 @@ class OSQPSolver:
 
     ``osqp.OSQP`` (1.x) delegates to an extension object ``._solver`` with
     ``update_data_vec``, ``update_data_mat``, ``warm_start``, ``solve``, ``info`` and
-    ``solution``; the public wrapper adds about 30 us per step of Python bookkeeping
-    (derivative cache, infinity clipping, a SimpleNamespace of the info), a third of
-    the 0.1 ms budget. We call the extension object directly when it has exactly
-    these members and fall back to the public API otherwise (``use_public_api``).
+    ``solution``; the public wrapper adds Python bookkeeping to every call (derivative
+    cache, infinity clipping, a SimpleNamespace of the info), which the direct calls save
+    from the controller's per-step budget (docs/architecture.md, "Costs behind the code").
+    We call the extension object directly when it has exactly these members and fall
+    back to the public API otherwise (``use_public_api``).
     """
 
     _RAW_MEMBERS = ("update_data_vec", "update_data_mat", "warm_start", "solve", "info", "solution")

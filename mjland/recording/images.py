@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-#: The most camera images per second a landing's recording keeps (size: about 4 kB each).
+#: The most camera images per second a landing's recording keeps: it bounds the recording's size.
 RECORDED_IMAGE_HZ = 50.0
 
 

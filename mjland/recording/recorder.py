@@ -1,9 +1,10 @@
-"""Rerun recording of one landing (DESIGN.md section 5), and a null recorder.
+"""Rerun recording of one landing (docs/architecture.md, "Recording"), and a null recorder.
 
 Everything goes through an explicit ``rr.RecordingStream`` (never the global one)
 to an ``.rrd`` file on the ``sim_time`` timeline (seconds). Steps are buffered and
 sent in columns (``send_columns``) every ``flush_every`` steps: one ``rr.log`` call
-per scalar costs about 40 us, which would eat the vision landing's time budget.
+per scalar costs many times a scalar sent in a column (docs/architecture.md, "Costs
+behind the code").
 
 The file is written through ``mjland.recording.sink`` into a hidden ``.NAME.part``
 beside ``path`` (created at the start), renamed to ``path`` by ``close()``: so a file at
@@ -116,7 +117,7 @@ class RerunRecorder:
         self.path = Path(path)
         if not self.path.parent.is_dir():
             raise ValueError(f"record.path: folder {self.path.parent} does not exist; create it first")
-        # Imported here so that `--no-record` runs never pay rerun's ~0.35 s import.
+        # Imported here so that `--no-record` runs never pay rerun's import.
         import rerun as rr
 
         self._rr = rr
@@ -438,7 +439,7 @@ def _seconds_to_ns(t_s: np.ndarray) -> np.ndarray:
 
 
 def import_libraries() -> None:
-    """Import rerun and the blueprint now (~0.4 s once per process), e.g. before timing a landing."""
+    """Import rerun and the blueprint now (once per process), e.g. before timing a landing."""
     import importlib
 
     for module in ("rerun", "mjland.recording.blueprint"):

@@ -4,7 +4,7 @@ Rerun's file sink writes into the pipe, and the thread copies the pipe into the 
 (``RerunRecorder`` gives it a hidden ``.NAME.part``, renamed at the end): so a write
 error (a full disk) is an ``OSError`` mjland sees. Rerun's own file writer would report
 it only as log lines on stderr and keep going. (Rerun's memory sink would do the same
-with no thread, but holds about five times the file's size until the end.)
+with no thread, but holds several times the file's size in memory until the end.)
 """
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""Sanchez-Cuevas et al. (2017) multirotor ground-effect thrust ratio (DESIGN.md section 2): pure numpy.
+"""Sanchez-Cuevas et al. (2017) multirotor ground-effect thrust ratio: pure numpy.
+
+How the Scene applies it: docs/architecture.md, "The world".
 
 zeta(z) = T_IGE / T_OGE = 1 / (1 - (R/4z)^2 - R^2 z/(d^2+4z^2)^1.5
           - (R^2/2) z/(2d^2+4z^2)^1.5 - 2 R^2 z K_b/(b^2+4z^2)^1.5)
@@ -89,8 +91,9 @@ def cap_height_m(geometry: RotorGeometry, k_b: float, max_factor: float) -> floa
 def make_factor_function(geometry: RotorGeometry, k_b: float, max_factor: float):
     """A fast scalar zeta(z) (plain floats, no numpy) for the per-substep ground-effect hook.
 
-    Same values as ``ground_effect_factor``; it exists because numpy's per-call
-    overhead on 4-element arrays dominated the 100 us control-step budget.
+    Same values as ``ground_effect_factor``; it exists because numpy's per-call overhead
+    on 4-element arrays would dominate the substep hook (docs/architecture.md, "Costs
+    behind the code").
     """
     r = geometry.rotor_radius_m
     r2 = r * r

@@ -10,7 +10,8 @@ gyro derotation. They differ in how x = hdot/h is made from the log-height track
   clone per keyframe: docs/tuning.md compares them) with the accelerometer driving
   eq. (1); x is predicted between frames and is current, not smoothed.
 - ``"image"``: the front end's causal parabola slope of the chained log-height track
-  (image only; a smoother: it reacts ~0.15 s late to a kink in x and overshoots).
+  (image only; a smoother: it reacts late to a kink in x and overshoots: docs/vision.md,
+  "The image estimator").
 
 The ventral flows are the front end's slopes in both.
 

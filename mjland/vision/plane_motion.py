@@ -135,7 +135,7 @@ def fit_plane_motion(
             A, b = fixed
         w2 = np.concatenate([wts, wts])
         aw = A.T * w2
-        # Normal equations: 3 or 6 unknowns over ~200 well-spread rows, 5x cheaper than an SVD.
+        # Normal equations: 3 or 6 unknowns over many well-spread rows, cheaper than an SVD.
         theta = np.linalg.solve(aw @ A, aw @ b)
         w = theta[:3]
         if fit_rotation:

@@ -98,6 +98,8 @@ def compare_methods(figure_path=None) -> list[dict]:
         ax[0].set_ylabel("x = hdot/h (1/s)")
         ax[0].set_xlim(-0.2, 3.0)
         ax[0].legend(fontsize=7)
+        # The synthetic sensor's noise at 35 dB on x_ref = -0.3 (0.3 / 10^1.75, rounded; docs/architecture.md,
+        # "The world"): the error an estimator must beat.
         ax[1].axhline(0.0053, color="r", ls=":", label="35 dB rms")
         ax[1].axhline(-0.0053, color="r", ls=":")
         ax[1].set_ylim(-0.05, 0.05)

@@ -107,8 +107,8 @@ class SweepError(ConfigError):
 
 
 _INT64 = 2**63
-#: The most landings one sweep may fly (draws x combinations): about a day of synthetic landings
-#: on two cores, far past any campaign here; a larger ``n`` is a typo, refused before any work.
+#: The most landings one sweep may fly (draws x combinations): orders of magnitude past any
+#: campaign here; a larger ``n`` is a typo, refused before any work.
 MAX_LANDINGS = 100_000
 #: Above this many combinations of range ends, each variable's ends are tried alone.
 MAX_CORNERS = 4096

@@ -252,7 +252,7 @@ class Scene(SceneModelParts, SceneTruth):
         d = self.data
         imu = self._imu
         if imu is None:
-            thrusts = self.inner_loop.command(  # plain floats: numpy scalar arithmetic is ~3x slower
+            thrusts = self.inner_loop.command(  # plain floats: numpy scalar arithmetic is slower
                 float(u_mps2), self._quat_view.tolist(), self._gyro_view.tolist(), ventral_flow
             )
         else:  # the attitude estimate and the gyro as the IMU reports them
