@@ -9,7 +9,7 @@ thrust stays within the motor's limits. The ground-effect hook's per-substep
 gain (zeta) multiplies ``act``, as it multiplied ``ctrl`` before: the force is
 zeta times the lagged out-of-ground-effect thrust.
 
-Default time constant 30 ms (an assumption, the issue's target scenario); for scale,
+Default time constant 30 ms (an assumption, the at-sea target condition's); for scale,
 PX4's and RotorS' Gazebo multicopter motor models use 12.5 ms up and 25 ms down,
 and a hobby test-stand step rose 10-90% in 150 ms (docs/at_sea.md cites both).
 """

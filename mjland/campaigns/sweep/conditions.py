@@ -15,7 +15,7 @@ a 10 m/s wind (docs/at_sea.md; each part's model and numbers are there):
   (``turbulence = "mean"``), IMU noise and lag;
 - ``ss4_wind5``: sea state 4, 5 m/s with the mean's turbulence, IMU noise and lag;
 - ``ss4_wind5_moderate``: the same with MIL-HDBK-1797's moderate turbulence (W20 = 30 kt:
-  sigma_u 3 m/s): issue 17's target condition;
+  sigma_u 3 m/s): the at-sea target condition;
 - ``ss5_wind10``: sea state 5, 10 m/s with moderate turbulence, IMU noise and lag.
 
 A condition sets the world only: the vehicle and its controllers fly their defaults in
