@@ -8,7 +8,7 @@ w in U[0.1, 1] rad/s) and the ground effect mjland's Sanchez-Cuevas formula
 (``mjland.sim.ground_effect``) for an X-frame of rotor radius 0.13 m, arm
 0.23 m, K_b = 2, capped at 1.8, evaluated at the rotor height, taken equal to
 ``h``. The measurement is ``x`` plus white Gaussian noise at ``snr_db``
-relative to ``|x_ref|`` (DESIGN.md section 1). Integration: semi-implicit Euler,
+relative to ``|x_ref|`` (docs/architecture.md, "The world"). Integration: semi-implicit Euler,
 5 substeps of 2 ms per 10 ms control step, input held.
 """
 

@@ -144,7 +144,10 @@ def test_empty_window_and_non_finite_samples_are_skipped():
 
 
 def test_truncation_drops_an_unexcited_direction():
-    """u nearly constant and x nearly constant: untruncated, the update explodes (DESIGN.md 8)."""
+    """u nearly constant and x nearly constant: untruncated, the update explodes.
+
+    docs/architecture.md, "Why the affine dictionary and a truncated update".
+    """
     rng = np.random.default_rng(6)
     a, b = np.array([[0.99, 0.0, 0.0], [0.0, 0.98, 0.0], [0, 0, 1.0]]), np.array([[0.003], [0.0], [0]])
     sizes = {}

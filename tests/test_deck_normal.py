@@ -1,4 +1,4 @@
-"""The deck's normal from the images (issue 17 item 6): the homography fit, the fusion, a tilted deck."""
+"""The deck's normal from the images: the homography fit, the fusion, a tilted deck."""
 
 import math
 

@@ -139,7 +139,8 @@ def test_keyframe_descent_meets_the_papers_noise_level():
     r = _descent()[45:]  # after the 40-frame slope window has filled
     err = r[:, 0] + 0.3
     assert r[:, 5].all()
-    # 35 dB at x = -0.3 is an rms error of 0.0053 1/s (DESIGN.md 1): the estimator must beat it.
+    # 35 dB at x = -0.3 is an rms error of 0.0053 1/s (docs/architecture.md, "The world"): the
+    # estimator must beat it.
     assert np.sqrt(np.mean(err**2)) < 0.0053
     # Ventral flows (camera x = world x, camera y = -world y): within 0.01 1/s rms.
     assert np.sqrt(np.mean((r[:, 1] - r[:, 3]) ** 2)) < 0.01

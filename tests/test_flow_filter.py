@@ -75,7 +75,7 @@ def test_flow_is_quieter_than_the_image_slope_and_current():
     # Below the paper's 35 dB noise (0.0053 1/s rms at x_ref = -0.3) by a factor 3.
     assert np.sqrt(np.mean(err**2)) < 0.0053 / 3
     # The entry and the step in xdot at 4 s make the lag well defined: measured 5.4 ms
-    # (the target, DESIGN.md 6: 20 ms).
+    # (the target, docs/architecture.md, "Performance targets": 20 ms).
     assert abs(flow_lag_ms(r[s, 0], r[s, 1], r[s, 2])) < 10.0
 
 

@@ -1,4 +1,4 @@
-"""The Rerun recorder: a valid .rrd holding every entity of DESIGN.md section 5."""
+"""The Rerun recorder: a valid .rrd holding every entity of docs/architecture.md, "Recording"."""
 
 import math
 import signal

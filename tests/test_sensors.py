@@ -16,7 +16,7 @@ class _FakeScene:
 
 
 def test_sigma_follows_the_design_formula():
-    # DESIGN.md 1: 35 dB at x_ref = -0.3 is about 0.0053 1/s.
+    # docs/architecture.md, "The world": 35 dB at x_ref = -0.3 is about 0.0053 1/s.
     assert noise_sigma(35.0, 0.3) == pytest.approx(0.3 / 10 ** (35 / 20))
     assert noise_sigma(35.0, 0.3) == pytest.approx(0.0053, abs=1e-4)
 

@@ -1,4 +1,4 @@
-"""Training data from the sim and the shipped default Koopman models (issue 4)."""
+"""Training data from the sim and the shipped default Koopman models."""
 
 import json
 

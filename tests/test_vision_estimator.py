@@ -26,8 +26,9 @@ def standard():
 @pytest.mark.render
 def test_inertial_estimator_snr_and_lag_on_the_standard_descent(standard):
     s = summarize(standard, run_estimator(standard, "inertial"))
-    # Measured 46.6 dB and 2.6 ms (`mjland bench vision`); DESIGN.md's targets are >= 40 dB
-    # and <= 20 ms. The band allows for another renderer's rounding of the same frames.
+    # Measured 46.6 dB and 2.6 ms (`mjland bench vision`); the targets are >= 40 dB and <= 20 ms
+    # (docs/architecture.md, "Performance targets"). The band allows for another renderer's
+    # rounding of the same frames.
     assert 45.0 <= s["flow_snr_db"] <= 48.5, s
     assert -2.0 <= s["flow_lag_ms"] <= 7.0, s
     assert s["invalid_frames"] == 0
@@ -76,8 +77,9 @@ def test_inertial_estimator_on_every_deck_texture(texture, tmp_path):
     rec = record_descent("standard", platform=platform)
     s = summarize(rec, run_estimator(rec, "inertial"))
     snr, lag = TEXTURE_MEASURED[texture]
-    # DESIGN.md's target: >= 35 dB on every family; the band (2 dB, 5 ms) around the measured
-    # figure allows for another renderer's rounding of the same frames.
+    # The target (docs/architecture.md, "Performance targets"): >= 35 dB on every family; the
+    # band (2 dB, 5 ms) around the measured figure allows for another renderer's rounding of
+    # the same frames.
     assert s["flow_snr_db"] >= 35.0, s
     assert abs(s["flow_snr_db"] - snr) <= 2.0, s
     assert abs(s["flow_lag_ms"] - lag) <= 5.0 and abs(s["flow_lag_ms"]) <= 20.0, s
