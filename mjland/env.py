@@ -145,7 +145,9 @@ class LandingEnv(gym.Env):
         ep = self._episode
         if ep.done:
             raise RuntimeError("LandingEnv.step: the landing has ended; call reset()")
-        low, high = self.action_space.low[0], self.action_space.high[0]
+        box = self.action_space
+        assert isinstance(box, spaces.Box)
+        low, high = box.low[0], box.high[0]
         u = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], low, high))
         ep.act(u)
         scene, run = self._scene, ep.run

@@ -228,6 +228,8 @@ class KoopmanMPC:
         self._a_param_src = np.concatenate((ff, bf))[self._a_param_tag]
         self._a_ff_src = ff
         self._a_c = np.zeros(qf)
+        self._a_c_src: np.ndarray = np.zeros(0, dtype=int)  # (no constant observable: unused)
+        self._a_c_tile_src: np.ndarray = self._a_c_src
         if self.constant_index is not None:
             self._a_c_src = free * q + self.constant_index
             self._a_c_tile_src = np.tile(self._a_c_src, self.horizon)

@@ -119,8 +119,8 @@ class PosedScene(KinematicTruth):
         """
         d = self.data
         if self._tilt_qpos is not None:
-            r, rd, p, pd = (self.deck_tilt_rad[0], 0.0, self.deck_tilt_rad[1], 0.0) if deck_tilt is None \
-                else deck_tilt
+            held = self.deck_tilt_rad or (0.0, 0.0)  # (set whenever the tilt joints exist)
+            r, rd, p, pd = (held[0], 0.0, held[1], 0.0) if deck_tilt is None else deck_tilt
             d.qpos[self._tilt_qpos[0]], d.qpos[self._tilt_qpos[1]] = r, p
             d.qvel[self._tilt_dof[0]], d.qvel[self._tilt_dof[1]] = rd, pd
         elif deck_tilt is not None:

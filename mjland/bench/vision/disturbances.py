@@ -80,7 +80,7 @@ def disturbance_table(repeats: int = 3, recs: dict | None = None) -> list[dict]:
     homography (``sensor.deck_normal``).
     """
     recs = recs or {v: record_descent(v) for v in VARIANTS}
-    rows = []
+    rows: list[dict] = []
 
     def score(name, runs_by_variant):
         row: dict = {"disturbance": name}
