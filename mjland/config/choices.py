@@ -18,6 +18,9 @@ PROFILES = ("sum_of_sines", "sine", "still")
 #: The procedural deck textures (``mjland.sim.deck_texture``); ``TEXTURES`` adds a user's image file.
 TEXTURE_FAMILIES = ("noise", "grid", "dots", "grain", "cellular")
 TEXTURES = (*TEXTURE_FAMILIES, "file")
+#: A landing-pad marking at the deck's centre (``mjland.sim.deck_marking``): none (the unmarked
+#: deck), or nested ArUco markers.
+MARKINGS = ("none", "aruco")
 #: Correspondence methods of the image front end (``mjland.vision.flow``; compared in docs/vision.md).
 FLOW_METHODS = ("lk_keyframe", "lk_pair", "dis_keyframe", "ecc_keyframe")
 #: How the vision estimator makes x from the log-height track (``mjland.vision.estimators``).
@@ -41,6 +44,7 @@ __all__ = [
     "FLOW_ESTIMATORS",
     "FLOW_METHODS",
     "INPUT_COSTS",
+    "MARKINGS",
     "PAPER_SCHEMES",
     "PROFILES",
     "SCHEMES",

@@ -28,6 +28,7 @@ from mjland.config.choices import (
     FLOW_ESTIMATORS,
     FLOW_METHODS,
     INPUT_COSTS,
+    MARKINGS,
     PROFILES,
     SCHEMES,
     SENSORS,
@@ -69,10 +70,13 @@ class PlatformConfig:
     texture: str = "noise"
     texture_seed: int = 20240601
     texture_file: str = ""
+    # A landing pad at the deck's centre (mjland/sim/deck_marking.py): "none" is the unmarked deck.
+    marking: str = "none"
 
     def __post_init__(self):
         check_choice("platform", "profile", self.profile, PROFILES)
         check_choice("platform", "texture", self.texture, TEXTURES)
+        check_choice("platform", "marking", self.marking, MARKINGS)
         check_int("platform", "texture_seed", self.texture_seed, 0)
         if not isinstance(self.texture_file, str):
             raise ConfigError(f"platform.texture_file: expected a file path, got {self.texture_file!r}")

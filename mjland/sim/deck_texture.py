@@ -208,6 +208,34 @@ def deck_texture_for(platform) -> np.ndarray | None:
     return make_texture(platform.texture, platform.texture_seed)
 
 
+def pad_texture_for(platform) -> np.ndarray | None:
+    """The landing pad's image a PlatformConfig asks for (``mjland.sim.deck_marking``); None when unmarked.
+
+    The pad is drawn into the deck's own texture: the tile of its family and seed (a user's
+    image as the deck shows it on a tile: grey, resampled to the tile's 1024 x 1024 texels).
+    The pad covers the deck's central tile exactly (models/platform.xml: 5 x 5 tiles of 4 m,
+    the central one from -2 to 2 m), so its texels are the deck's under it.
+    """
+    from mjland.sim.deck_marking import PAD_TEXEL_M, marking_layout, pad_texture
+
+    layout = marking_layout(platform.marking)
+    if layout is None:
+        return None
+    n = round(layout.side_m / PAD_TEXEL_M)
+    if n != TEXTURE_SIZE_PX:
+        raise ValueError(f"pad_texture_for: the pad must be one deck tile ({TEXTURE_SIZE_PX} px), not {n}")
+    if platform.texture == "file":
+        import cv2
+
+        from mjland.config.files import resolve_path
+
+        rgb = load_texture_file(resolve_path(platform.texture_file))
+        tile = cv2.resize(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), (n, n), interpolation=cv2.INTER_AREA)
+    else:
+        tile = make_texture(platform.texture, platform.texture_seed, n)
+    return pad_texture(layout, tile)
+
+
 def write_deck_texture(path: str | Path) -> Path:
     """Write the texture PNG (the committed models/deck_texture.png came from this)."""
     import cv2

@@ -11,7 +11,8 @@ very getters the Scene has (``height_m``, ``true_flow``, ``true_ventral_flow``, 
 ``deck_tilt_rad = (roll, pitch)`` builds the scene with ``mjland.sim.deck_tilt``'s hinges
 (an MjSpec edit) and holds the deck at that fixed tilt; ``tilted_truth()`` then gives the
 distance along the deck's normal and ``x`` as its log rate (``true_flow`` assumes a level
-deck). For tests and the benchmark only: estimators never read it.
+deck). ``platform.marking`` lays its landing pad on the deck, and ``pad_truth()`` gives the
+camera's pose relative to it. For tests and the benchmark only: estimators never read it.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import numpy as np
 from mjland.paths import SCENE_XML
 from mjland.sim.truth import KinematicTruth
 from mjland.vision.plane_motion import rotation_from_vector
+
+_OPENCV_FROM_MUJOCO = np.diag([1.0, -1.0, -1.0])  # (mjland.vision.camera's axes)
 
 
 def _need(model, kind, name: str) -> int:
@@ -35,16 +38,21 @@ class PosedScene(KinematicTruth):
     """Quadrotor camera at height ``h`` above the (heaving) deck, pose and velocities set directly."""
 
     def __init__(self, model_path=SCENE_XML, platform=None, deck_tilt_rad=None):
-        """``platform``: a PlatformConfig whose deck texture to use (default: the model's)."""
-        from mjland.sim.deck_texture import deck_texture_for
-        from mjland.sim.model_file import load_model
+        """``platform``: a PlatformConfig whose deck texture and marking to use (default: the model's)."""
+        from mjland.sim.deck_marking import marking_layout
+        from mjland.sim.deck_texture import deck_texture_for, pad_texture_for
+        from mjland.sim.model_file import PAD_GEOM, load_model
 
         image = deck_texture_for(platform) if platform is not None else None
+        marking = marking_layout(platform.marking) if platform is not None else None
+        pad = pad_texture_for(platform) if marking is not None else None
         self.deck_tilt_rad = None if deck_tilt_rad is None else tuple(float(a) for a in deck_tilt_rad)
         if self.deck_tilt_rad is None:
-            self.model = load_model(model_path, textures=True, deck_texture=image)
+            self.model = load_model(
+                model_path, textures=True, deck_texture=image, marking=marking, pad_image=pad
+            )
         else:
-            self.model = self._tilted_model(model_path, image)
+            self.model = self._tilted_model(model_path, image, marking, pad)
         self.data = mujoco.MjData(self.model)
         m = self.model
 
@@ -59,26 +67,47 @@ class PosedScene(KinematicTruth):
             self._tilt_qpos = (roll, pitch)
             self._tilt_dof = tuple(int(m.jnt_dofadr[need(joint, j)]) for j in ("deck_roll", "deck_pitch"))
             self.data.qpos[roll], self.data.qpos[pitch] = self.deck_tilt_rad
+        self._pad_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, PAD_GEOM)  # -1: unmarked
         mujoco.mj_kinematics(m, self.data)
         self.rest_surface_z_m = float(self.data.site_xpos[self._deck_site, 2])
 
     @staticmethod
-    def _tilted_model(model_path, image):
+    def _tilted_model(model_path, image, marking=None, pad_image=None):
         """The scene with the deck's roll and pitch hinges (``mjland.sim.deck_tilt``)."""
         from pathlib import Path
 
         from mjland.sim.deck_tilt import add_deck_tilt
-        from mjland.sim.model_file import _set_deck_texture
+        from mjland.sim.model_file import _set_deck_texture, add_pad
 
         spec = mujoco.MjSpec.from_file(str(model_path))
         add_deck_tilt(spec)
         if image is not None:
             _set_deck_texture(spec, Path(model_path), image)
+        if marking is not None:
+            add_pad(spec, marking, pad_image)
         return spec.compile()
 
     def deck_normal_up(self) -> np.ndarray:
         """The deck surface's unit normal (world axes, pointing up): the deck body's z axis."""
         return self.data.xmat[self._deck].reshape(3, 3)[:, 2].copy()
+
+    def pad_truth(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The camera relative to the pad: (position (m), normal, rotation), as ``PadPose`` has them.
+
+        The position is the camera's centre from the pad's centre in pad axes (the frame of
+        ``mjland.sim.deck_marking``: origin on the pad's surface, z up its normal); the
+        normal is the pad's, in OpenCV camera axes, pointing from the camera to the deck;
+        the rotation takes pad axes to camera axes. Needs a scene built with a marking.
+        """
+        g = self._pad_geom
+        if g < 0:
+            raise ValueError("PosedScene.pad_truth: the scene has no pad (build it with a platform.marking)")
+        d = self.data
+        pad_axes = d.geom_xmat[g].reshape(3, 3)
+        surface = d.geom_xpos[g] + self.model.geom_size[g, 2] * pad_axes[:, 2]
+        position = pad_axes.T @ (d.cam_xpos[self._cam] - surface)
+        camera_from_pad = (d.cam_xmat[self._cam].reshape(3, 3) @ _OPENCV_FROM_MUJOCO).T @ pad_axes
+        return position, -camera_from_pad[:, 2], camera_from_pad
 
     def tilted_truth(self) -> tuple[float, float]:
         """(distance from the camera to the deck plane along its normal (m), its rate over it (1/s))."""

@@ -12,7 +12,8 @@ from mjland.config import Config, resolve_path
 from mjland.errors import InputError
 from mjland.sim import at_sea
 from mjland.sim.deck_contact import TiltedDeck, deck_contact
-from mjland.sim.deck_texture import deck_texture_for
+from mjland.sim.deck_marking import marking_layout
+from mjland.sim.deck_texture import deck_texture_for, pad_texture_for
 from mjland.sim.deck_tilt import DeckTiltServos
 from mjland.sim.ground_effect import make_factor_function
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
@@ -36,9 +37,11 @@ class Scene(SceneModelParts, SceneTruth):
         self.config = config
         self.textured = config.sensor.kind == "vision" if textures is None else bool(textures)
         deck_image = deck_texture_for(config.platform) if self.textured else None
+        pad_image = pad_texture_for(config.platform) if self.textured else None
         self.model = load_model(
             resolve_path(config.scene.model_path), textures=self.textured, deck_texture=deck_image,
-            edit=at_sea.spec_edit(config),
+            edit=at_sea.spec_edit(config), marking=marking_layout(config.platform.marking),
+            pad_image=pad_image,
         )
         self.data = mujoco.MjData(self.model)
         m = self.model
