@@ -1,13 +1,17 @@
 """Why the landings of committed sweeps were not soft, and where they met the deck.
 
     .venv/bin/python docs/sweep_breakdown.py docs/sweeps/at_sea_target [docs/sweeps/...]
+    .venv/bin/python docs/sweep_breakdown.py --pair docs/sweeps/A docs/sweeps/B
 
 Prints, per sweep (per scheme and condition where it crosses them): soft landings, the
 failures by first reason (as matrix.md names them), impacts above 0.5 m/s (whoever flew),
 landings the failsafe engaged in, and the touchdowns' normal speed, tilt to the deck and
-offset from the deck's centre (p50 / p90). The docs quote these figures.
+offset from the deck's centre (p50 / p90). ``--pair A B``: the draws B shares with A (the same
+ids: the same seeds), soft in both, only in B, only in A, and the exact two-sided sign test
+on the discordant draws. The docs quote these figures.
 """
 
+import math
 import sys
 from collections import Counter
 from pathlib import Path
@@ -51,6 +55,24 @@ def breakdown(folder: Path) -> str:
     return "\n".join(out)
 
 
+def paired(a: Path, b: Path) -> str:
+    soft_a = {r["id"]: is_soft(r) for r in results_rows(a)}
+    soft_b = {r["id"]: is_soft(r) for r in results_rows(b)}
+    ids = [i for i in soft_b if i in soft_a]
+    both = sum(soft_a[i] and soft_b[i] for i in ids)
+    only_b = sum(soft_b[i] and not soft_a[i] for i in ids)
+    only_a = sum(soft_a[i] and not soft_b[i] for i in ids)
+    n, k = only_a + only_b, min(only_a, only_b)
+    p = min(1.0, 2 * sum(math.comb(n, j) for j in range(k + 1)) / 2**n) if n else 1.0
+    return (f"{b.name} against {a.name} on {len(ids)} shared draws: soft {sum(soft_b[i] for i in ids)} "
+            f"against {sum(soft_a[i] for i in ids)}; both {both}, only {b.name} {only_b}, only {a.name} "
+            f"{only_a}; sign test p = {p:.3g}")
+
+
 if __name__ == "__main__":
-    for arg in sys.argv[1:]:
-        print(breakdown(Path(arg)))
+    args = sys.argv[1:]
+    if args[:1] == ["--pair"]:
+        print(paired(Path(args[1]), Path(args[2])))
+    else:
+        for arg in args:
+            print(breakdown(Path(arg)))
