@@ -108,10 +108,10 @@ def test_the_papers_law_from_table_one_start():
 
 
 def test_a_rebounding_landing_is_not_soft_in_a_sweep_summary(tmp_path):
-    """The paper law's ETAC on seed 2007 rebounds 0.39 m (measured): the sweep counts it, not as soft."""
+    """The paper law's ETAC on tuning seed 1 rebounds 0.41 m (measured): the sweep counts it, not as soft."""
     base = load_preset("paper_law")
-    base["run"] = {"scheme": "etac", "seed": 2007}
-    base["platform"] = {"seed": 2007}
+    base["run"] = {"scheme": "etac", "seed": 1}
+    base["platform"] = {"seed": 1}
     rows = run_sweep(SweepSpec(n=1, seed=0, base=base, vary={}), tmp_path / "s", workers=1, progress=False)
     assert rows[0]["outcome"] == "touchdown" and rows[0]["rebounded"] is True
     text = (tmp_path / "s" / "summary.md").read_text()
