@@ -77,3 +77,22 @@ def check_bool(section: str, name: str, value: Any) -> None:
     """``value`` True or False."""
     if not isinstance(value, bool):
         raise ConfigError(f"{section}.{name}: expected true or false, got {value!r}")
+
+
+#: A value that stands for the vehicle's own part's number (its rotors', its camera's).
+NOMINAL = "nominal"
+
+
+def check_nominal_or_range(section: str, name: str, value: Any, lo: float, hi: float) -> None:
+    """``value`` is ``NOMINAL`` or a number in ``[lo, hi]``."""
+    if value == NOMINAL:
+        return
+    if isinstance(value, str):
+        allowed = f"{NOMINAL!r} or a number in [{lo:g}, {hi:g}]"
+        raise ConfigError(f"{section}.{name}: must be {allowed}, got {value!r}")
+    check_in_range(section, name, value, lo, hi)
+
+
+def resolve_nominal(value: float | str, own: float) -> float:
+    """``own`` (the part's own number) where ``value`` is ``NOMINAL``, else ``value``."""
+    return float(own) if value == NOMINAL else float(value)

@@ -14,14 +14,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mjland.config.checks import (
+    NOMINAL,
     ConfigError,
     check_bool,
     check_choice,
     check_finite,
     check_in_range,
     check_int,
+    check_nominal_or_range,
     check_nonneg,
     check_positive,
+    resolve_nominal,
 )
 from mjland.config.choices import (
     DECK_NORMALS,
@@ -36,9 +39,6 @@ from mjland.config.choices import (
     TEXTURES,
 )
 from mjland.config.limits import H0_MAX_M, IMAGE_MAX_H, IMAGE_MAX_W, MAX_TIME_CAP_S, V0_MAX_MPS, X_REF_MIN
-
-#: ``vehicle.motor_time_constant_s``: the loop inverts the rotors' own time constant.
-NOMINAL = "nominal"
 
 
 @dataclass(frozen=True)
@@ -140,20 +140,13 @@ class VehicleConfig:
                       ("lateral_hold_gain", 10.0), ("lateral_hold_ki", 10.0)):  # fmt: skip
             check_nonneg("vehicle", n, getattr(self, n), hi)
         check_bool("vehicle", "lateral_hold", self.lateral_hold)
-        if self.motor_time_constant_s != NOMINAL:
-            if isinstance(self.motor_time_constant_s, str):
-                raise ConfigError(
-                    f"vehicle.motor_time_constant_s: must be {NOMINAL!r} or a number in [0, 0.5], "
-                    f"got {self.motor_time_constant_s!r}"
-                )
-            check_in_range("vehicle", "motor_time_constant_s", self.motor_time_constant_s, 0.0, 0.5)
+        check_nominal_or_range("vehicle", "motor_time_constant_s", self.motor_time_constant_s, 0.0, 0.5)
+        check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
+        check_in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
 
     def motor_tau_s(self, rotors_tau_s: float) -> float:
         """The time constant the inner loop inverts, given the rotors' own (``[motors] time_constant_s``)."""
-        tau = self.motor_time_constant_s
-        return float(rotors_tau_s) if tau == NOMINAL else float(tau)
-        check_in_range("vehicle", "tipover_deg", self.tipover_deg, 0.0, 180.0, lo_open=True)
-        check_in_range("vehicle", "max_tilt_deg", self.max_tilt_deg, 0.0, 45.0, lo_open=True)
+        return resolve_nominal(self.motor_time_constant_s, rotors_tau_s)
 
 
 @dataclass(frozen=True)
@@ -183,13 +176,7 @@ class SensorConfig:
     def __post_init__(self):
         check_choice("sensor", "kind", self.kind, SENSORS)
         check_choice("sensor", "deck_normal", self.deck_normal, DECK_NORMALS)
-        if self.latency_compensation_s != NOMINAL:
-            if isinstance(self.latency_compensation_s, str):
-                raise ConfigError(
-                    f"sensor.latency_compensation_s: must be {NOMINAL!r} or a number in [0, 0.5], "
-                    f"got {self.latency_compensation_s!r}"
-                )
-            check_nonneg("sensor", "latency_compensation_s", self.latency_compensation_s, 0.5)
+        check_nominal_or_range("sensor", "latency_compensation_s", self.latency_compensation_s, 0.0, 0.5)
         # -20 dB: noise ten times the signal; 120 dB: a millionth of it (noise-free for all uses).
         check_in_range("sensor", "snr_db", self.snr_db, -20.0, 120.0)
         check_int("sensor", "width", self.width, 16, IMAGE_MAX_W)
@@ -204,11 +191,10 @@ class SensorConfig:
                 f"sensor.slope_order: got {self.slope_order!r}; allowed: 1 (line), 2 (parabola)"
             )
 
-
     def latency_s(self, camera_latency_s: float) -> float:
         """The latency the estimator compensates, given the camera's own (``[camera] latency_s``)."""
-        tau = self.latency_compensation_s
-        return float(camera_latency_s) if tau == NOMINAL else float(tau)
+        return resolve_nominal(self.latency_compensation_s, camera_latency_s)
+
 
 @dataclass(frozen=True)
 class KoopmanConfig:
