@@ -65,7 +65,7 @@ def settle(scene: Any, sensor: Sensor, steps: int, dt_s: float) -> None:
         if m.valid and math.isfinite(x):
             log_h += x * dt_s
             u = min(max(-KP_V * x - KI_V * log_h, -U_MAX), U_MAX)
-            ventral = (m.ventral_x, m.ventral_y) if loop.config.lateral_hold else None
+            ventral = (m.ventral_x, m.ventral_y)  # (the inner loop levels when its hold is off)
         else:  # nothing measured: hold the thrust and the trim
             u, ventral = 0.0, None
         scene.step(u, ventral)

@@ -24,6 +24,10 @@ class LossWindow:
         """A new landing: no loss begun yet."""
         self.start_s: float | None = None
 
+    def on(self, scene) -> bool:
+        """``active`` at the scene's time and camera height (read only when a loss is configured)."""
+        return self.config.duration_s > 0.0 and self.active(scene.time_s, scene.height_m)
+
     def active(self, t_s: float, height_m: float) -> bool:
         """On: from the first call with ``t >= after_s`` and ``h <= below_m``, for ``duration_s``."""
         c = self.config

@@ -90,7 +90,7 @@ class SyntheticSensor:
             ventral_x=float(vx + n[1]),
             ventral_y=float(vy + n[2]),
         )
-        if self.loss.config.enabled and self.loss.active(scene.time_s, scene.height_m):
+        if self.loss.on(scene):
             self.invalid_frames += 1
             h = self._held
             return FlowMeasurement(h.divergence, h.ventral_x, h.ventral_y, valid=False, reason=INJECTED_LOSS)
@@ -236,7 +236,7 @@ class VisionSensor:
     def _render(self, scene: Any) -> np.ndarray:
         """The camera's frame; black while an injected loss is on (``[sensor_loss]``)."""
         frame = self.camera.render_gray(scene.data)
-        if self.loss.config.enabled and self.loss.active(scene.time_s, scene.height_m):
+        if self.loss.on(scene):
             return np.zeros_like(frame)
         return frame
 

@@ -197,8 +197,8 @@ class Scene(SceneModelParts, SceneTruth):
         quat = d.qpos[q + 3 : q + 7].copy()
         lateral = d.qvel[f : f + 2].copy()
         rates = d.qvel[f + 3 : f + 6].copy()
-        adr = [int(self.model.actuator_actadr[a]) for a in self._rotor_act]
-        act = [float(d.act[a]) for a in adr if a >= 0]  # the rotors' lag states (if lagged)
+        adr = [int(a) for a in self.model.actuator_actadr[self._rotor_act] if a >= 0]
+        act = [float(d.act[a]) for a in adr]  # the rotors' lag states (none without lag)
         loop = self.inner_loop
         kept = (list(loop.flow_integral), list(loop.motor_model), loop.yaw_ref_rad, loop.k_p, loop.k_i)
         imu = None if self._imu is None else dict(vars(self._imu))
@@ -206,7 +206,7 @@ class Scene(SceneModelParts, SceneTruth):
         d.qpos[q + 3 : q + 7] = quat
         d.qvel[f : f + 2] = lateral
         d.qvel[f + 3 : f + 6] = rates
-        for a, v in zip((a for a in adr if a >= 0), act, strict=True):
+        for a, v in zip(adr, act, strict=True):
             d.act[a] = v
         loop.flow_integral, loop.motor_model, loop.yaw_ref_rad, loop.k_p, loop.k_i = kept
         if imu is not None and self._imu is not None:
