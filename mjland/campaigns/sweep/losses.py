@@ -13,38 +13,27 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mjland.campaigns.sweep.summary import group_label, wilson_interval
-from mjland.config import RunConfig
+from mjland.campaigns.sweep.summary import group_label, number, wilson_interval
+from mjland.config import FailsafeConfig, RunConfig
 from mjland.results.metrics import SOFT_TOUCHDOWN_MPS, is_soft
 from mjland.results.rundir import write_atomic
 
 #: The sweep variables of an injected loss (``mjland.campaigns.sweep.spec.VARIABLES``).
 LOSS_VARIABLES = ("loss_after_s", "loss_below_m", "loss_duration_s")
 CRASH_SPEED_MPS = RunConfig().crash_speed_mps
-
-
-def _number(v) -> float | None:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        return None
-    return x if x == x else None
-
-
-def _true(v) -> bool:
-    return v is True or str(v) == "True"
+ABORT_AFTER_S = FailsafeConfig().abort_after_s
 
 
 def was_lost(row: dict) -> bool:
     """The landing's sensor gave an invalid measurement for longer than the failsafe's wait (it engaged)."""
-    n = _number(row.get("failsafe_engagements"))
+    n = number(row.get("failsafe_engagements"))
     return n is not None and n > 0
 
 
 def loss_counts(rows: list[dict]) -> dict:
     """Counts over the landings of ``rows`` whose sensor was lost (module docstring)."""
     lost = [r for r in rows if was_lost(r)]
-    speed = [_number(r.get("touchdown_speed_mps")) for r in lost]
+    speed = [number(r.get("touchdown_speed_mps")) for r in lost]
     impacts = sum(s is not None and s > CRASH_SPEED_MPS for s in speed)
     hard = sum(s is not None and SOFT_TOUCHDOWN_MPS < s <= CRASH_SPEED_MPS for s in speed)
     return {
@@ -54,9 +43,9 @@ def loss_counts(rows: list[dict]) -> dict:
         "impact_ci95": wilson_interval(impacts, len(lost)),
         "hard": hard,
         "soft": sum(is_soft(r) for r in lost),
-        "failsafe_touchdowns": sum(_true(r.get("failsafe_engaged_at_touchdown")) for r in lost),
+        "failsafe_touchdowns": sum(r.get("failsafe_engaged_at_touchdown") is True for r in lost),
         "aborted": sum(r.get("outcome") == "fault" and r.get("fault_reason") == "sensor lost" for r in lost),
-        "rebounds": sum(_true(r.get("rebounded")) for r in lost),
+        "rebounds": sum(r.get("rebounded") is True for r in lost),
         "timeouts": sum(r.get("outcome") == "timeout" for r in lost),
         "max_speed": max((s for s in speed if s is not None), default=None),
     }
@@ -76,7 +65,8 @@ def losses_markdown(rows: list[dict], by: tuple[str, ...]) -> str:
         f"Landings whose sensor was lost long enough for the failsafe to engage, and what became of them. "
         f"Impact: a touchdown faster than {CRASH_SPEED_MPS:g} m/s (a crash), whoever was flying; hard: "
         f"{SOFT_TOUCHDOWN_MPS:g}-{CRASH_SPEED_MPS:g} m/s; failsafe touchdown: the failsafe was flying at "
-        "touchdown; aborted: the 3 s abort in the air (outcome fault, \"sensor lost\"). 95% Wilson interval.",
+        f"touchdown; aborted: the {ABORT_AFTER_S:g} s abort in the air (outcome fault, \"sensor lost\"). "
+        "95% Wilson interval.",
         "",
         f"| {head} | landings | lost | impacts > {CRASH_SPEED_MPS:g} m/s (95% CI) | hard | soft | "
         "failsafe touchdowns | aborted in the air | rebounds | time-outs | fastest touchdown (m/s) |",

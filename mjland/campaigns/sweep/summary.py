@@ -46,15 +46,16 @@ def group_label(row: dict, by: tuple[str, ...]) -> str:
     return " / ".join(str(row.get(k) if row.get(k) is not None else "?") for k in by)
 
 
-def _number(v) -> float | None:
+def number(v) -> float | None:
+    """A row's value as a float where it is a finite number (not a bool), else None."""
     ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
     return float(v) if ok else None
 
 
 def _window_s(row: dict) -> float | None:
     """Seconds of the Table I window: to the terminal instant, else the whole run."""
-    t = _number(row.get("terminal_time_s"))
-    t = t if t is not None else _number(row.get("sim_time_s"))
+    t = number(row.get("terminal_time_s"))
+    t = t if t is not None else number(row.get("sim_time_s"))
     return t if t is not None and t > 0 else None
 
 
@@ -62,7 +63,7 @@ def _events_per_s(rs: list[dict]) -> np.ndarray:
     """Adaptation plus control events per simulated second of each row's Table I window."""
     out = []
     for r in rs:
-        ev = [e for k in ("adaptation_events", "control_events") if (e := _number(r.get(k))) is not None]
+        ev = [e for k in ("adaptation_events", "control_events") if (e := number(r.get(k))) is not None]
         w = _window_s(r)
         if ev and w:
             out.append(sum(ev) / w)
