@@ -1,7 +1,7 @@
 """The deck's landing pad: its layout and texture, the config key, the model, and its pose from posed frames.
 
 The render tests pose the camera kinematically (``PosedScene``) over the ``aruco`` pad and
-compare ``mjland.vision.pad_pose`` with the posed truth (``PosedScene.pad_truth``). Each
+compare ``mjland.vision.pad`` with the posed truth (``PosedScene.pad_truth``). Each
 tolerance is the error measured on the test's own frames (in the comment beside it) with
 a margin for another renderer's rounding; docs/deck_marking.md has the figures on more
 frames and the command that makes them.
@@ -29,11 +29,11 @@ from mjland.sim.deck_marking import (
 from mjland.sim.deck_texture import TEXTURE_FAMILIES, TEXTURE_SEED, make_texture, pad_texture_for
 from mjland.sim.model_file import PAD_GEOM, load_model
 from mjland.vision.intrinsics import Intrinsics
-from mjland.vision.pad_pose import PadPoseEstimator, PadPoseParams
+from mjland.vision.pad import PadPoseEstimator, PadPoseParams
 
 
 def test_the_marking_modules_are_pure():
-    assert heavy_imports("mjland.sim.deck_marking", "mjland.vision.pad_pose") == []
+    assert heavy_imports("mjland.sim.deck_marking", "mjland.vision.pad") == []
 
 
 def test_the_config_key_is_checked_in_one_line():
