@@ -10,6 +10,8 @@ output and names the host; the code itself says only why it does what it does.
   views;
 - ``mjland.sim.ground_effect``: the four rotors' factors by the scalar function against one
   numpy call on a 4-element array;
+- ``mjland.sim.world.ground_effect``: the four rotors' rays over the level deck written out
+  against four ``mj_ray`` calls, per substep;
 - ``mjland.recording.recorder``: one ``rr.log`` per scalar against one ``send_columns`` per
   100 steps, per scalar and step;
 - ``mjland.estimation.plane_motion``: the weighted normal equations against a least-squares
@@ -103,6 +105,25 @@ def ground_effect() -> str:
             f"by one numpy call ({vector / scalar:.1f}x), per substep")  # fmt: skip
 
 
+def rotor_rays() -> str:
+    import mujoco
+
+    from mjland.config import Config
+    from mjland.sim.scene import Scene
+    from mjland.sim.world.ground_effect import rotor_rays as make_rays
+
+    with Scene(Config(), textures=False) as scene:
+        scene.reset(0.6, 0.0)
+        m, d = scene.model, scene.data
+        cast, quad, down = make_rays(scene), scene.vehicle_body, np.array([0.0, 0.0, -1.0])
+        p = [d.site_xpos[s] for s in scene.rotor_sites]
+        assert cast(m, d) == [mujoco.mj_ray(m, d, q, down, None, 1, quad, None) for q in p]
+        written = per_call_us(lambda: cast(m, d), 20000)
+        calls = per_call_us(lambda: [mujoco.mj_ray(m, d, q, down, None, 1, quad, None) for q in p], 20000)
+    return (f"ground_effect: four rotors' rays over the level deck {written:.1f} us written out, "
+            f"{calls:.1f} us by four mj_ray calls ({calls / written:.1f}x), per substep")  # fmt: skip
+
+
 def recorder() -> str:
     import rerun as rr
 
@@ -150,5 +171,5 @@ def rerun_import() -> str:
 
 
 if __name__ == "__main__":
-    for measure in (osqp, inner_loop, ground_effect, recorder, normal_equations, rerun_import):
+    for measure in (osqp, inner_loop, ground_effect, rotor_rays, recorder, normal_equations, rerun_import):
         print(measure(), flush=True)

@@ -1,7 +1,7 @@
 """`mjland bench sim`: microseconds per 0.01 s control step of the simulated world, beside bare MuJoCo.
 
 One control step = the inner loop (u -> 4 thrusts) + 5 physics substeps, each
-mj_step1 -> the world parts' substep hooks (ground effect: 4 mj_ray casts and zeta;
+mj_step1 -> the world parts' substep hooks (ground effect: 4 rays and zeta;
 the deck servo's set-point; first contact) -> mj_step2. Timed in batches of steps
 while the vehicle hovers in ground effect over the heaving deck (at sea: 3 m up, clear of
 the sea's heave), each batch followed
