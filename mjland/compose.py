@@ -155,6 +155,7 @@ def make_guidance(config: Config, sensor: Sensor):
     hold = PositionHoldParams(
         omega_rad_s=g.omega_rad_s, damping_ratio=g.damping_ratio, trim_time_s=g.trim_time_s,
         tilt_far_rad=math.radians(g.tilt_far_deg), tilt_near_rad=math.radians(g.tilt_near_deg),
+        aim_camera=g.aim_camera,
     )
     params = LateralGuidanceParams(hold=hold, position_sigma_max_m=g.position_sigma_max_m,
                                    position_sigma_per_m=g.position_sigma_per_m,

@@ -368,6 +368,11 @@ class GuidanceConfig:
     # Off by default: on the at-sea target's marked-deck draws the hold, losing the pad from view in
     # the wind's trim, landed fewer soft than the velocity hold alone (docs/guidance.md).
     position_hold: bool = key(False, Flag(), "hold the vehicle over the pad centre when the pad is seen")
+    # The body-fixed camera looks downwind of a vehicle trimmed into the wind: aimed, the pad stays in view
+    # (off until a campaign says it pays: docs/guidance.md).
+    aim_camera: bool = key(
+        False, Flag(), "hold upwind of the pad by h tan(trim), where the trimmed camera looks at it"
+    )
     # Stiffer than the point-mass default: gusts near the deck must be caught within the slow final descent.
     omega_rad_s: float = key(1.5, Real(0.1, 5.0), "the position loop's natural frequency (rad/s)")
     damping_ratio: float = key(0.8, Real(0.2, 3.0), "the position loop's damping ratio")

@@ -23,6 +23,13 @@ integral keeps integrating while the correction is clipped (a steady wind larger
 correction limit must end up in the trim), the offset it integrates bounded by
 ``trim_error_max_m`` and the trim by ``trim_max_rad`` (bounded wind-up).
 
+Aiming the camera (``aim_camera``): the camera is fixed to the body, so a vehicle trimmed
+against the wind looks downwind of itself, ``h tan(trim)`` away; held over the pad centre
+high up it loses the pad from the frame. With ``aim_camera`` the hold's set-point is where
+the trimmed camera looks at the pad, ``e* = h a_trim / g`` (upwind of the pad, ``a_trim``
+the trim as acceleration), so ``e - e*`` is what the loop and the integral see: the
+set-point closes on the pad centre as the height falls, reaching it at touchdown.
+
 Without a position (pad out of view) ``command`` returns None: the caller falls back to
 the velocity-only hold of the inner loop, which keeps its own trim; ``trim_rad`` can
 seed that trim (``InnerLoop.set_lateral_gains`` keeps a trim tilt when gains change).
@@ -48,6 +55,7 @@ class PositionHoldParams:
     trim_max_rad: float = math.radians(25.0)  # the trim's own bound (below the inner loop's 30 deg)
     trim_error_max_m: float = 1.0  # offsets beyond this integrate as this: a far start winds up no more
     gravity_mps2: float = 9.81
+    aim_camera: bool = False  # hold where the trimmed camera looks at the pad (module docstring)
 
     def __post_init__(self):
         for name in ("omega_rad_s", "damping_ratio", "trim_time_s", "tilt_far_rad", "tilt_near_rad",
@@ -109,6 +117,9 @@ class PositionHold:
         kp, kd, ki = p.gains
         g = p.gravity_mps2
         ex, ey = float(position_m[0]), float(position_m[1])
+        if p.aim_camera and height_m is not None and math.isfinite(height_m) and height_m > 0.0:
+            tx, ty = self._trim_acc  # the set-point e* = h a_trim / g: the trimmed camera looks at the pad
+            ex, ey = ex - height_m * tx / g, ey - height_m * ty / g
         vx, vy = (0.0, 0.0) if velocity_mps is None else (float(velocity_mps[0]), float(velocity_mps[1]))
         cx, cy = -kp * ex - kd * vx, -kp * ey - kd * vy  # the correction, as acceleration
         lim_acc = g * math.tan(tilt_limit_rad(height_m, p))

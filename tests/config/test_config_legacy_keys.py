@@ -109,7 +109,10 @@ def test_a_committed_config_file_loads_every_key_at_its_place(path):
     assert any(k in RENAMED for k in written)  # an old file: it holds the flat keys
     for key, value in written.items():
         assert values[RENAMED.get(key, key)] == value, key
-    assert len(written) == len(values)  # every key of the file, no more and no fewer
+    # A key added since the file was written loads at its default (old files keep loading).
+    defaults = {e.key: e.value for e in describe(Config())}
+    newer = set(values) - {RENAMED.get(k, k) for k in written}
+    assert {k: values[k] for k in newer} == {k: defaults[k] for k in newer}
 
 
 def test_the_flat_spelling_inverts_the_move():

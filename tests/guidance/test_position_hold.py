@@ -107,3 +107,22 @@ def test_position_beats_the_velocity_only_hold_in_gusts():
     offs = v[v[:, 0] > 20, 1]
     print(f"offset p50 position hold {np.median(off_pos):.3f} m, velocity hold {np.median(offs):.3f} m")
     assert np.median(off_pos) < 0.2 * np.median(offs)
+
+
+def test_aiming_the_camera_holds_upwind_where_the_trimmed_camera_looks_at_the_pad():
+    """A 14 deg trim at 3 m: the vehicle settles h tan(trim) upwind, its look point on the pad; at 0 m over it."""
+    wind = np.array([-2.5, 1.0])
+    hold = PositionHold(PositionHoldParams(aim_camera=True))
+    r = fly(hold, wind, t_end=60.0)
+    last = r[r[:, 0] > 50.0]
+    roll, pitch = hold.trim_rad
+    trim_acc = np.array([G * math.tan(pitch), -G * math.tan(roll)])
+    np.testing.assert_allclose(trim_acc, -wind, atol=0.01)  # the trim still learns the wind
+    # Upwind by h a/g = 3 * (2.5, -1.0) / g: (0.76, -0.31) m; the camera, tilted by the trim, looks at the pad.
+    np.testing.assert_allclose(last[:, 1:3].mean(axis=0), 3.0 * trim_acc / G, atol=0.02)
+    look = last[:, 1:3] - 3.0 * np.array([G * np.tan(last[:, 4]), -G * np.tan(last[:, 3])]).T / G
+    assert np.max(np.hypot(look[:, 0], look[:, 1])) < 0.02
+    # Descending to the deck after the trim is learned, the set-point closes on the pad centre.
+    low = fly(PositionHold(PositionHoldParams(aim_camera=True)), wind, t_end=70.0,
+              height=lambda t: min(3.0, max(3.0 - 0.1 * (t - 30.0), 0.0)))  # fmt: skip
+    assert np.hypot(*low[-1, 1:3]) < 0.03
