@@ -59,6 +59,17 @@ class DeckMotionParams:
             raise ValueError("DeckMotionParams: min_history_s must be <= window_s")
         if self.min_history_s < 3 * self.order * self.step_s:
             raise ValueError("DeckMotionParams: min_history_s must hold at least 3 x order steps")
+        # The shortest history's fit has one equation per (grid point - order - horizon steps).
+        rows = int(self.min_history_s / self.step_s) + 1 - self.order - _horizon_steps(self) + 1
+        if rows < 2 * (self.order + 1):
+            raise ValueError(
+                "DeckMotionParams: min_history_s too short for the order and horizon_s (the fit needs "
+                f"min_history_s / step_s + 2 - order - horizon_s / step_s >= 2 (order + 1); got {rows} rows)"
+            )
+
+
+def _horizon_steps(params: DeckMotionParams) -> int:
+    return max(2, int(math.ceil(params.horizon_s / params.step_s)) + 1)
 
 
 @dataclass(frozen=True)
@@ -193,7 +204,7 @@ class DeckMotionPredictor:
 
     @property
     def _horizon_steps(self) -> int:
-        return max(2, int(math.ceil(self.params.horizon_s / self.params.step_s)) + 1)
+        return _horizon_steps(self.params)
 
     def forecast(self, t_s) -> DeckForecast | None:
         """Predicted motion at the absolute times ``t_s`` (array); None if not ready.

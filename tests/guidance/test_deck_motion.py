@@ -107,3 +107,10 @@ def test_not_ready_without_enough_history_or_with_a_gap():
     assert not p.ready
     with pytest.raises(ValueError):
         p.add(10.0, 0.0, 0.0, 0.0)
+
+
+def test_params_refuse_a_history_too_short_for_the_order_and_the_horizon():
+    # 20 s on a 0.2 s grid is 101 points; order 30 and a 12 s horizon leave 11 equations for 31 unknowns.
+    with pytest.raises(ValueError, match="min_history_s too short"):
+        DeckMotionParams(min_history_s=20.0, horizon_s=12.0)
+    DeckMotionParams(order=20, min_history_s=30.0, horizon_s=9.0)  # the timing layer's: 86 equations
