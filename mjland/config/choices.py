@@ -56,6 +56,9 @@ SEA_STATE_CODES = (0, 2, 3, 4, 5, 6)
 TURBULENCE_LEVELS = ("off", "mean", "light", "moderate", "severe")
 #: The MPC's input cost (``mjland.control.cost_shaping``): the paper's ``R u^2``, or scaled and steady.
 INPUT_COSTS = ("paper", "steady_gain_scaled")
+#: The touchdown's timing (``mjland.guidance.timing``): none (ETAC descends at once), or a hold above
+#: the deck until it is predicted quiet over the descent.
+TIMINGS = ("none", "quiescent")
 
 __all__ = [
     "DICTIONARIES_TEXT",
@@ -77,5 +80,6 @@ __all__ = [
     "STRUCTURES",
     "TEXTURES",
     "TEXTURE_FAMILIES",
+    "TIMINGS",
     "TURBULENCE_LEVELS",
 ]

@@ -31,8 +31,24 @@ def _failsafe_knows_the_start(config: Any) -> None:
         )
 
 
+def _timing_sees_the_pad(config: Any) -> None:
+    # The timing knows the deck only by the pad's pose: without it it would silently do nothing.
+    if config.guidance.timing == "none":
+        return
+    if config.sensor.kind != "vision" or config.platform.marking == "none":
+        raise ConfigError(
+            f"guidance.timing: {config.guidance.timing!r} needs the deck's pose from its pad: sensor.kind = "
+            f"'vision' and a marked deck (platform.marking), got sensor.kind = {config.sensor.kind!r}, "
+            f"platform.marking = {config.platform.marking!r}"
+        )
+
+
 #: Every rule between sections, in the order they are checked.
-RULES: tuple[Callable[[Any], None], ...] = (_max_time_holds_a_step, _failsafe_knows_the_start)
+RULES: tuple[Callable[[Any], None], ...] = (
+    _max_time_holds_a_step,
+    _failsafe_knows_the_start,
+    _timing_sees_the_pad,
+)
 
 
 def check_rules(config: Any) -> None:

@@ -29,6 +29,7 @@ from mjland.config.choices import (
     SENSORS,
     STRUCTURES,
     TEXTURES,
+    TIMINGS,
     parse_dictionary,
 )
 from mjland.config.keys import (
@@ -358,11 +359,13 @@ class RunConfig:
 
 @dataclass(frozen=True)
 class GuidanceConfig:
-    """The lateral position hold over the pad centre (mjland/guidance/lateral.py).
+    """The lateral position hold over the pad centre (mjland/guidance/lateral.py) and the touchdown's timing.
 
-    It acts only on a marked deck (``platform.marking``) with the vision sensor: the pad's
+    The hold acts only on a marked deck (``platform.marking``) with the vision sensor: the pad's
     pose in the frames keeps the vehicle's position relative to the pad centre; without a
-    known position, the inner loop's velocity-only hold flies as on an unmarked deck.
+    known position, the inner loop's velocity-only hold flies as on an unmarked deck. The
+    timing (mjland/guidance/timing.py) holds a height above the deck until the deck is predicted
+    quiet over the descent; it needs the same pad (a rule between sections says so).
     """
 
     # Off by default: on the at-sea target's marked-deck draws the hold, losing the pad from view in
@@ -391,6 +394,22 @@ class GuidanceConfig:
     # Past this the position is unknown: the velocity-only hold takes over.
     position_sigma_max_m: float = key(
         0.5, Real(0.01, 10.0), "the horizontal position sigma past which the pad position is unknown (m)"
+    )
+    # Off by default: every result is reported with and without it (docs/guidance.md, "The timing layer").
+    timing: str = key(
+        "none",
+        Choice(TIMINGS), "the touchdown's timing: none, or hold above the deck until it is predicted quiet"
+    )
+    # A few vehicle sizes above the deck: clear of its heave, the pad's medium marker in view.
+    timing_hold_height_m: float = key(
+        1.5, Real(0.3, 10.0), "the height above the deck the timing holds at until it commits (m)"
+    )
+    # The predictor needs 20 s of history; a deck never quiet is landed on anyway after this.
+    timing_max_wait_s: float = key(
+        30.0, Real(1.0, 600.0), "the longest hold: the descent is committed after it (s; reason 'timeout')"
+    )
+    timing_margin_sigmas: float = key(
+        2.0, Real(0.0, 5.0), "the forecast's sigmas kept from each deck limit by the quiescence rule"
     )
 
     def __post_init__(self):

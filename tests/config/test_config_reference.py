@@ -129,6 +129,7 @@ RULE_CASES = {
     "_failsafe_knows_the_start": (
         ["failsafe.max_start_height_m=3", "run.h0_m=5"], "failsafe.max_start_height_m"
     ),
+    "_timing_sees_the_pad": (["guidance.timing=quiescent", "sensor.kind=synthetic"], "guidance.timing"),
 }
 
 
