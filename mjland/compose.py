@@ -14,8 +14,10 @@ in it: a new order would change every landing):
    the vision sensor);
 5. the controller (the oracle alone gets the truth, ``mjland.sim.truth.OracleView``);
 6. the sensor-loss failsafe;
-7. the lateral guidance (``[guidance]``): the position hold over the pad, built only when
-   the sensor measures the pad (a marked deck, the vision sensor, ``position_hold`` on).
+7. the lateral guidance (``[guidance]``): the pad-relative estimate, built only when the
+   sensor measures the pad (a marked deck, the vision sensor, ``position_hold`` or
+   ``timing`` on), with the position hold over the pad when ``position_hold`` is on;
+8. the touchdown's timing (``guidance.timing``, ``mjland.guidance.timing``) on that estimate.
 
 The recorder is never built from the config: the run folder's recording is ``land()``'s
 (it needs the folder), so ``Parts.recorder`` is the given one or None. A part that fails
@@ -45,11 +47,13 @@ class Parts:
     estimator: FlowEstimator | None = None  # the vision sensor's (given or shipped); None without one
     recorder: Recorder | None = None  # None: nothing records
     guidance: Any = None  # a mjland.guidance.lateral.LateralGuidance; None: the ventral-flow hold alone
+    timing: Any = None  # a mjland.guidance.timing.DeckTiming; None: the controller descends at once
 
     def episode(self) -> Episode:
         """A ``mjland.episode.Episode`` over these parts."""
         return Episode(self.config, scene=self.scene, sensor=self.sensor, controller=self.controller,
-                       failsafe=self.failsafe, recorder=self.recorder, guidance=self.guidance)  # fmt: skip
+                       failsafe=self.failsafe, recorder=self.recorder, guidance=self.guidance,
+                       timing=self.timing)  # fmt: skip
 
     def close(self) -> None:
         """Free the sensor's and the scene's renderers (each idempotent)."""
@@ -129,6 +133,7 @@ def build(
             controller = entry.build(config, model=model, truth=truth)
         failsafe = make_failsafe(config, scene)
         guidance = make_guidance(config, sensor)
+        timing = make_timing(config, scene, guidance)
     except BaseException:
         if built_sensor is not None:
             built_sensor.close()
@@ -138,14 +143,18 @@ def build(
     assert controller is not None  # given, or built from its entry
     return Parts(config=config, scene=scene, sensor=sensor, controller=controller, failsafe=failsafe,
                  estimator=estimator if estimator is not None else _estimator_of(sensor),
-                 recorder=recorder, guidance=guidance)  # fmt: skip
+                 recorder=recorder, guidance=guidance, timing=timing)  # fmt: skip
 
 
 def make_guidance(config: Config, sensor: Sensor):
-    """The position hold over the pad ``[guidance]`` describes; None unless ``sensor`` measures the pad."""
+    """The pad-relative estimate (and position hold) of ``[guidance]``; None unless ``sensor`` sees the pad.
+
+    Built when the position hold or the timing is on; its ``command()`` tilts only with the hold on.
+    """
     g = config.guidance
     measures_pad = getattr(sensor, "pad_estimator", None) is not None
-    if not (g.position_hold and config.vehicle.lateral_hold and measures_pad):
+    holds = g.position_hold and config.vehicle.lateral_hold
+    if not (measures_pad and (holds or g.timing != "none")):
         return None
     import math
 
@@ -159,7 +168,44 @@ def make_guidance(config: Config, sensor: Sensor):
     params = LateralGuidanceParams(hold=hold, position_sigma_max_m=g.position_sigma_max_m,
                                    position_sigma_per_m=g.position_sigma_per_m,
                                    normal_min_side_px=g.normal_min_side_px)  # fmt: skip
-    return LateralGuidance(params, config.scene.control_dt_s)
+    return LateralGuidance(params, config.scene.control_dt_s, hold_position=holds)
+
+
+def make_timing(config: Config, scene: Any, guidance: Any):
+    """The touchdown's timing ``guidance.timing`` names, on ``guidance``'s estimate; None for "none".
+
+    Raises ``ConfigError`` when it is on but nothing measures the pad (a given sensor, or a
+    user's flow estimator in the vision sensor): it would silently never hold.
+    """
+    g = config.guidance
+    if g.timing == "none":
+        return None
+    from mjland.config import ConfigError
+
+    if guidance is None:
+        raise ConfigError(
+            f"guidance.timing: {g.timing!r} needs the pad's pose, and this sensor measures none "
+            "(only the shipped vision sensor with its own estimator does)"
+        )
+    from mjland.guidance.quiescence import QuiescenceLimits
+    from mjland.guidance.timing import DeckTiming, TimingParams
+
+    run = config.run
+    # The descent ends at the terminal clearance of the feet: the camera is that far above them.
+    camera_m = float(getattr(scene, "camera_above_feet_m", 0.0) or 0.0)
+    touchdown_m = max(run.terminal_clearance_m + camera_m, 0.01)
+    if g.timing_hold_height_m <= touchdown_m:
+        raise ConfigError(
+            f"guidance.timing_hold_height_m: must be above the descent's end (run.terminal_clearance_m "
+            f"plus the camera's {camera_m:.3f} m above the feet: {touchdown_m:.3f} m), "
+            f"got {g.timing_hold_height_m!r}"
+        )
+    params = TimingParams(
+        hold_height_m=g.timing_hold_height_m, max_wait_s=g.timing_max_wait_s, x_ref=run.x_ref,
+        touchdown_height_m=touchdown_m,
+        limits=QuiescenceLimits(margin_sigmas=g.timing_margin_sigmas),
+    )  # fmt: skip
+    return DeckTiming(params, config.scene.control_dt_s)
 
 
 def _estimator_of(sensor: Sensor) -> FlowEstimator | None:
@@ -168,4 +214,4 @@ def _estimator_of(sensor: Sensor) -> FlowEstimator | None:
     return sensor.estimator if isinstance(sensor, VisionSensor) else None
 
 
-__all__ = ["Parts", "build", "load_model", "make_guidance", "make_scene"]
+__all__ = ["Parts", "build", "load_model", "make_guidance", "make_scene", "make_timing"]

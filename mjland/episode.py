@@ -5,7 +5,10 @@ outside supplies ``u``):
 
 1. the sensor measures the optic flow ``x`` (camera image or synthetic truth + noise);
 2. the controller gets the measurement with its ``valid`` flag and returns the vertical
-   acceleration command ``u`` (timed: ``controller_time_s``);
+   acceleration command ``u`` (timed: ``controller_time_s``); with ``guidance`` the pad
+   observation updates the deck-relative estimate here, and with ``timing``
+   (``mjland.guidance.timing``, ``guidance.timing``) the touchdown's timing may replace ``u``
+   by its hold above the deck (the controller still got every measurement);
 3. the sensor-loss failsafe (``mjland.control.failsafe``) may override ``u``: after
    ``failsafe.hold_after_s`` of invalid measurements it stops the descent, after
    ``failsafe.abort_after_s`` in the air the run ends with outcome "fault", reason
@@ -37,6 +40,7 @@ from mjland.config import Config, RunConfig
 from mjland.control.failsafe import Failsafe
 from mjland.control.preroll import settle, settle_steps
 from mjland.guidance.lateral import LateralGuidance
+from mjland.guidance.timing import DeckTiming
 from mjland.interfaces import (
     Controller,
     FrameDroppingSensor,
@@ -75,8 +79,14 @@ class Episode:
         failsafe: Failsafe,
         recorder: Recorder | None = None,
         guidance: LateralGuidance | None = None,
+        timing: DeckTiming | None = None,
     ):
-        """``guidance``: a ``mjland.guidance.lateral.LateralGuidance`` (None: the ventral-flow hold alone)."""
+        """``guidance``: a ``mjland.guidance.lateral.LateralGuidance`` (None: the ventral-flow hold alone).
+
+        ``timing``: a ``mjland.guidance.timing.DeckTiming`` on ``guidance``'s estimate (None: none).
+        """
+        if timing is not None and guidance is None:
+            raise ValueError("Episode: the timing needs guidance's deck-relative estimate")
         self.config = config
         self.run: RunConfig = config.run
         self.dt_s = config.scene.control_dt_s
@@ -86,6 +96,7 @@ class Episode:
         self.failsafe = failsafe
         self.recorder = recorder
         self.guidance = guidance
+        self.timing = timing
         self._hold = config.vehicle.lateral_hold
         self._step_info = controller if isinstance(controller, StepInfoSource) else None
         self._reporter = controller if isinstance(controller, ReportSource) else None
@@ -133,6 +144,8 @@ class Episode:
         if self.guidance is not None:  # the hold starts from the trim the settling hover found
             loop = getattr(self.scene, "inner_loop", None)
             self.guidance.reset(loop.trim_rad if loop is not None else (0.0, 0.0))
+        if self.timing is not None:
+            self.timing.reset()
         if self.trajectory.capacity == self.max_steps:
             self.trajectory.clear()
         else:
@@ -196,6 +209,14 @@ class Episode:
 
     def _advance(self, meas: FlowMeasurement, u: float, ctrl_s: float) -> None:
         scene, failsafe = self.scene, self.failsafe
+        guidance, timing = self.guidance, self.timing
+        if guidance is not None:
+            rel = guidance.observe(getattr(self.sensor, "pad_observation", None))
+            if timing is not None:  # before the failsafe: it still overrides
+                u = timing.command(len(self.trajectory) * self.dt_s, u, meas.divergence, meas.valid,
+                                   height_m=float(rel.position_m[2]), heave_m=rel.heave_m,
+                                   roll_rad=rel.roll_rad, pitch_rad=rel.pitch_rad, valid=rel.valid,
+                                   vz_rel_mps=float(rel.velocity_mps[2]))  # fmt: skip
         u = failsafe.command(meas.valid, meas.divergence, u, scene.vertical_specific_force_mps2)
         source = self._step_info
         if source is not None and (info := source.last) is not None:
@@ -235,14 +256,14 @@ class Episode:
         if recorder is not None:
             if failsafe.event is not None:
                 _failsafe_event(failsafe, rec.t_s, recorder)
+            if timing is not None and timing.event is not None:
+                _timing_event(timing, rec.t_s, recorder)
             recorder.log_step(rec)
         # Levelled while the failsafe flies: the held ventral flows are stale too.
         ventral = (meas.ventral_x, meas.ventral_y) if self._hold and not failsafe.engaged else None
-        guidance = self.guidance
         if guidance is None:
             scene.step(u, ventral)
         else:
-            guidance.observe(getattr(self.sensor, "pad_observation", None))
             scene.step(u, ventral, None if failsafe.engaged else guidance.command())
         self.last_u_mps2 = u
         if scene.outcome is not None:
@@ -285,7 +306,25 @@ class Episode:
             failsafe=self.failsafe.stats,
             blind_at_end=self._blind_at_end,
             recording_error=recording_error,
+            timing=self._timing_figures(),
         )
+
+    def _timing_figures(self) -> tuple[str, float, str | None] | None:
+        """(the timing's name, seconds held, the commit's reason) for the metrics; None without it."""
+        if self.timing is None:
+            return None
+        return self.config.guidance.timing, self.timing.hold_s, self.timing.commit_reason
+
+
+def _timing_event(timing: DeckTiming, t_s: float, recorder: Recorder) -> None:
+    """One line on the recording's event log when the timing starts its hold or commits the descent."""
+    if timing.event == "hold":
+        recorder.log_event(t_s, f"timing: holding {timing.hold_height_m:.2f} m above the deck")
+    elif timing.event == "committed":
+        why = timing.last_verdict.reason if timing.last_verdict is not None else ""
+        tail = f" (the rule said: {why})" if timing.commit_reason != "quiescent" and why else ""
+        recorder.log_event(t_s, f"timing: descent committed ({timing.commit_reason}) after "
+                                f"{timing.hold_s:.2f} s of hold{tail}")  # fmt: skip
 
 
 def _failsafe_event(failsafe: Failsafe, t_s: float, recorder: Recorder) -> None:

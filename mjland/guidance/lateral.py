@@ -14,8 +14,9 @@ its sigma grows; past the limit the position is unknown.
 ``command`` turns a known position into a ``LateralCommand`` through ``PositionHold``
 (the inner loop flies its tilts instead of the ventral-flow hold, and takes its trim
 into that hold's integral); None when the position is unknown: the inner loop's
-velocity-only hold flies as on an unmarked deck. It never reads the simulator: only
-what ``observe`` was given.
+velocity-only hold flies as on an unmarked deck; always None when built with
+``hold_position=False`` (the estimate only, for the touchdown's timing,
+``mjland.guidance.timing``). It never reads the simulator: only what ``observe`` was given.
 """
 
 from __future__ import annotations
@@ -72,9 +73,12 @@ class LateralGuidanceParams:
 class LateralGuidance:
     """``observe(PadObservation)`` each step -> ``DeckRelative``; ``command()`` -> ``LateralCommand``|None."""
 
-    def __init__(self, params: LateralGuidanceParams | None = None, dt_s: float = 0.01):
+    def __init__(self, params: LateralGuidanceParams | None = None, dt_s: float = 0.01, *,
+                 hold_position: bool = True):
+        """``hold_position`` False: the estimate alone (for the timing layer); ``command()`` then None."""
         self.params = params or LateralGuidanceParams()
         self.dt_s = float(dt_s)
+        self.hold_position = bool(hold_position)
         self.filter = RelativeFilter(self.params.filter, self.dt_s)
         self.hold = PositionHold(self.params.hold)
         self.reset()
@@ -118,7 +122,7 @@ class LateralGuidance:
     def command(self) -> LateralCommand | None:
         """Tilts over the pad centre from the last ``observe``; None when the position is unknown."""
         rel = self.last
-        if rel is None or not rel.valid:
+        if rel is None or not rel.valid or not self.hold_position:
             return None
         p, v = rel.position_m, rel.velocity_mps
         out = self.hold.command(p[:2], v[:2], float(p[2]), self.dt_s)

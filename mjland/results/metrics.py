@@ -168,9 +168,13 @@ class Window:
 WINDOW_KEYS: tuple[str, ...] = tuple(f.name for f in fields(Window))
 
 
-def _json(how: str, **kwargs: Any) -> Any:
-    """A ``Metrics`` field that metrics.json writes its own way: "flatten" or "omit_none" (``to_dict``)."""
-    return field(metadata={"json": how}, **kwargs)
+def _json(how: str, *, of: str | None = None, **kwargs: Any) -> Any:
+    """A ``Metrics`` field that metrics.json writes its own way (``to_dict``).
+
+    "flatten", "omit_none", or "omit_unless": written only when the field ``of`` is not None.
+    """
+    meta = {"json": how} if of is None else {"json": how, "of": of}
+    return field(metadata=meta, **kwargs)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -185,7 +189,9 @@ class Metrics(Mapping[str, Any]):
     ``table`` is the Table I window, written flat at the top level; ``extra`` holds the
     controller report's own keys (the schemes' ``theory_*``), and ``from_dict`` puts there
     any key it does not know. ``dropped_frames`` is written only when the camera's
-    effects are on. Every value is JSON-safe (numpy to Python, non-finite to None).
+    effects are on; ``timing`` (the touchdown's timing, ``guidance.timing``), ``timing_hold_s``
+    and ``timing_commit`` only when the timing is on. Every value is JSON-safe (numpy to Python,
+    non-finite to None).
     """
 
     scheme: str
@@ -229,6 +235,11 @@ class Metrics(Mapping[str, Any]):
     failsafe_engaged_at_touchdown: bool | None = None
     sensor_gap_at_touchdown_s: float | None = None
     recording_error: str | None = None
+    # The touchdown's timing (mjland.guidance.timing): its name when on, the time it held, why it
+    # committed ("quiescent", "timeout", "lost"; None: it never held, or never committed).
+    timing: str | None = _json("omit_none", default=None)
+    timing_hold_s: float | None = _json("omit_unless", of="timing", default=None)
+    timing_commit: str | None = _json("omit_unless", of="timing", default=None)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # (frozen: the values are made JSON-safe once, here)
@@ -251,6 +262,9 @@ class Metrics(Mapping[str, Any]):
             how = f.metadata.get("json")
             if how == "flatten":
                 flat.update(v)
+            elif how == "omit_unless":
+                if getattr(self, f.metadata["of"]) is not None:
+                    flat[f.name] = v
             elif not (v is None and how == "omit_none"):
                 flat[f.name] = v
         return {k: flat[k] for k in (*METRIC_KEYS, *(k for k in flat if k not in _CONTRACT))}
@@ -419,6 +433,7 @@ def compute_metrics(
     failsafe: FailsafeStats | None = None,
     blind_at_end: tuple[bool, float] | None = None,
     recording_error: str | None = None,
+    timing: tuple[str, float, str | None] | None = None,
 ) -> Metrics:
     """The landing's ``Metrics``: every key present, None where a value does not apply or is not known.
 
@@ -433,7 +448,8 @@ def compute_metrics(
     no camera, no camera effects), the failsafe's counters (``failsafe``: its stats, counted
     in control steps of ``dt_s``), ``blind_at_end`` (the failsafe engaged and the sensor
     gap in s when the run ended; reported only for a touchdown) and ``recording_error``
-    (why the recording was not written) are the episode's and the run folder's.
+    (why the recording was not written) are the episode's and the run folder's. ``timing``:
+    the touchdown's timing as (its name, seconds held, the commit's reason or None); None: off.
     """
     if outcome not in OUTCOMES:
         raise ValueError(f"outcome: got {outcome!r}; allowed: {', '.join(OUTCOMES)}")
@@ -507,4 +523,7 @@ def compute_metrics(
         failsafe_engaged_at_touchdown=blind[0] if blind is not None else None,
         sensor_gap_at_touchdown_s=blind[1] if blind is not None else None,
         recording_error=recording_error,
+        timing=timing[0] if timing is not None else None,
+        timing_hold_s=timing[1] if timing is not None else None,
+        timing_commit=timing[2] if timing is not None else None,
     )

@@ -12,9 +12,10 @@ dropped frame reaches the estimator as a missing one (``update(None, ...)``, cou
 ``dropped_frames``), and ``latency_s`` delays the frame stream (a frame rendered at step k
 reaches the estimator at step k + ceil(latency / control period)). The controller never
 knows which one it has. Given the pad's layout (a marked deck: ``platform.marking``, with
-the position hold on), the vision sensor also measures the pad's pose in every frame the
-estimator gets (``mjland.estimation.pad``) and publishes ``pad_observation`` each step:
-the pose and the specific force rotated to world axes by the estimator's attitude.
+the position hold or the touchdown's timing on), the vision sensor also measures the pad's
+pose in every frame the estimator gets (``mjland.estimation.pad``) and publishes
+``pad_observation`` each step: the pose and the specific force rotated to world axes by the
+estimator's attitude.
 """
 
 from __future__ import annotations
@@ -386,11 +387,11 @@ def make_sensor(config: Config, scene: CameraScene, seed: int, *, estimator: Flo
                                loss=config.sensor_loss)  # fmt: skip
     if s.kind == "vision":
         pad = None
-        if config.guidance.position_hold and config.vehicle.lateral_hold:  # (nothing else reads the pad)
+        g = config.guidance
+        if (g.position_hold and config.vehicle.lateral_hold) or g.timing != "none":  # (nothing else reads it)
             from mjland.sim.deck_marking import marking_layout
 
             pad = marking_layout(config.platform.marking)
-        g = config.guidance
         return VisionSensor(
             scene, s, config.scene.control_dt_s, estimator=estimator, camera=config.camera, seed=seed,
             loss=config.sensor_loss, pad=pad, pad_frame_divisor=g.pad_frame_divisor,

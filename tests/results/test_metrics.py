@@ -10,6 +10,7 @@ from mjland.results.metrics import (
     REBOUND_LIMIT_M,
     SOFT_TOUCHDOWN_MPS,
     WINDOW_KEYS,
+    Metrics,
     compute_metrics,
     flow_snr_db,
     is_soft,
@@ -175,3 +176,15 @@ def test_a_controller_without_a_report_gets_null_events_and_every_other_metric()
         assert m[key] is None and m["to_touchdown"][key] is None
     assert m["iterations"] == K_TERM + 1 and m["rmse_flow_last4s"] == pytest.approx(0.01)
     assert not any(k.startswith("theory_") for k in m)
+
+
+def test_the_timing_figures_are_written_only_with_the_timing_on_and_read_back():
+    off = _metrics(_traj()).to_dict()
+    assert not {"timing", "timing_hold_s", "timing_commit"} & set(off)
+    on = _metrics(_traj(), timing=("quiescent", 12.5, "timeout"))
+    d = on.to_dict()
+    assert (d["timing"], d["timing_hold_s"], d["timing_commit"]) == ("quiescent", 12.5, "timeout")
+    assert list(d)[: len(METRIC_KEYS)] == list(METRIC_KEYS)  # the contract's keys first, unchanged
+    never = _metrics(_traj(), timing=("quiescent", 0.0, None)).to_dict()
+    assert never["timing_commit"] is None and "timing_commit" in never  # on, but it never held
+    assert Metrics.from_dict(d) == d and "timing" not in Metrics.from_dict(d).extra
