@@ -63,7 +63,7 @@ def test_waits_while_the_deck_is_rough_then_commits_when_it_is_predicted_quiet()
     assert quiet_from < tm.committed_s < quiet_from + 10.0
     hold = [i for i, s in enumerate(states) if s == HOLD]
     assert hold[0] * DT < 4.0 and (hold[-1] + 1) * DT == pytest.approx(tm.committed_s)
-    # Held all along the rough part, though the predictor was ready from 20 s of history.
+    # Held all along the rough part, though the predictor was ready from 30 s of history.
     assert tm.predictor.ready
     k_commit = int(round(tm.committed_s / DT))
     assert np.all(u[k_commit:] == -1.0)  # committed: the controller's command again
