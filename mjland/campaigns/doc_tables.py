@@ -143,15 +143,24 @@ def _bench_rows(d: dict) -> list[tuple[str, str, str, str]]:
     if has("rtf_vision"):
         rows.append(("vision landing, sim s per wall s (rendering, flow and recording; one landing)",
                      f"{_g(d['rtf_vision'])}x", "-", "-"))
-    # The at-sea vision landings fly without a recording, the calm one with it (mjland.bench.landing).
+    # The at-sea vision landings fly without a recording: their reference is the calm landing
+    # without one where the artifact has it (mjland.bench.landing), else the recorded one.
+    calm_vision = "rtf_vision_no_record" if has("rtf_vision_no_record") else "rtf_vision"
+    if calm_vision == "rtf_vision_no_record":
+        rows.append(("vision landing, no recording (`rtf_vision_no_record`; the at-sea landings' reference)",
+                     f"{_g(d['rtf_vision_no_record'])}x", "-", "-"))
+    targets = {"rtf_synthetic_at_sea": ">= 0.8 of the calm landing's",
+               "rtf_vision_at_sea": ">= 0.7 of the calm landing's"}
     for key, calm, what in (("rtf_synthetic_at_sea", "rtf_synthetic", "synthetic landing at sea"),
-                            ("rtf_vision_at_sea", "rtf_vision", "vision landing at sea, no recording"),
-                            ("rtf_vision_at_sea_camera", "rtf_vision", "vision landing at sea "
+                            ("rtf_vision_at_sea", calm_vision, "vision landing at sea, no recording"),
+                            ("rtf_vision_at_sea_camera", calm_vision, "vision landing at sea "
                              "with every camera imperfection, no recording")):  # fmt: skip
         if has(key, calm):
-            target = ">= 0.8 of the calm landing's" if key == "rtf_synthetic_at_sea" else "-"
-            rows.append((f"{what} (`{key}`; the at-sea target's condition, the 6 s settling hover included)",
-                         f"{_g(d[key])}x", f"{d[key] / d[calm]:.2f} of the calm landing's", target))
+            hover = ("the settling hover's simulated seconds counted" if has("rtf_vision_no_record")
+                     else "the 6 s settling hover's wall time included")  # fmt: skip
+            ratio = f"{d[key] / d[calm]:.2f} of the calm landing's"
+            rows.append((f"{what} (`{key}`; the at-sea target's condition, {hover})",
+                         f"{_g(d[key])}x", ratio, targets.get(key, "-")))
     if has("env_steps_per_s_synthetic", "env_steps_per_s_vision", "env_step_batches"):
         syn, vis = d["env_steps_per_s_synthetic"], d["env_steps_per_s_vision"]
         batches = d["env_step_batches"]
