@@ -159,8 +159,12 @@ def _bench_rows(d: dict) -> list[tuple[str, str, str, str]]:
             hover = ("the settling hover's simulated seconds counted" if has("rtf_vision_no_record")
                      else "the 6 s settling hover's wall time included")  # fmt: skip
             ratio = f"{d[key] / d[calm]:.2f} of the calm landing's"
+            measured = f"{_g(d[key])}x"
+            alone = f"{key}_landing_only"
+            if has(alone):  # the landing's own seconds over the same wall time, beside it
+                measured += f" (the landing's seconds alone: {_g(d[alone])}x, {d[alone] / d[calm]:.2f})"
             rows.append((f"{what} (`{key}`; the at-sea target's condition, {hover})",
-                         f"{_g(d[key])}x", ratio, targets.get(key, "-")))
+                         measured, ratio, targets.get(key, "-")))
     if has("env_steps_per_s_synthetic", "env_steps_per_s_vision", "env_step_batches"):
         syn, vis = d["env_steps_per_s_synthetic"], d["env_steps_per_s_vision"]
         batches = d["env_step_batches"]

@@ -93,9 +93,11 @@ def test_the_bench_table_gives_figures_same_run_ratios_and_the_host(tmp_path):
     assert "| 30.0x | 0.75 of the calm landing's | >= 0.8 of the calm landing's |" in t  # 30 / 40
     assert "| 3.00x | 0.75 of the calm landing's | >= 0.7 of the calm landing's |" in t  # vision at sea 3 / 4
     # With the calm landing flown without a recording too, that is the at-sea landings' reference.
-    (tmp_path / "sim.json").write_text(json.dumps({**BENCH, "rtf_vision_no_record": 5.0}))
+    (tmp_path / "sim.json").write_text(json.dumps({**BENCH, "rtf_vision_no_record": 5.0,
+                                                   "rtf_vision_at_sea_landing_only": 2.0}))
     t2 = render("bench sim.json", tmp_path)
-    assert "| 3.00x | 0.60 of the calm landing's | >= 0.7 of the calm landing's |" in t2  # 3 / 5
+    assert ("| 3.00x (the landing's seconds alone: 2.00x, 0.40) | 0.60 of the calm landing's | "
+            ">= 0.7 of the calm landing's |") in t2  # 3 / 5, 2 / 5
     assert "settling hover's simulated seconds counted" in t2 and "hover's wall time included" in t
     assert "rtf_vision_at_sea_camera" not in t  # a figure the artifact lacks is no row
     assert "| 8000 synthetic, 400 vision | vision 0.050 of synthetic | - |" in t
