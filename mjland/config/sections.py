@@ -146,11 +146,6 @@ class VehicleConfig:
     tipover_deg: float = key(
         60.0, Real(0.0, 180.0, lo_open=True), "a tilt past this ends the run as tipped over (deg)"
     )
-    # The flow grows like 1/h, so a bound on the correction alone binds near the deck (mjland/sim/vehicle.py).
-    lateral_correction_max_deg: float = key(
-        0.0, nonneg(45.0),
-        "the most tilt the flow hold's proportional term adds to its trim (deg); 0: max_tilt_deg alone",
-    )  # fmt: skip
     # Room for the trim a 10 m/s wind needs.
     max_tilt_deg: float = key(
         30.0, Real(0.0, 45.0, lo_open=True), "the most tilt the lateral hold may ask for (deg)"

@@ -12,10 +12,7 @@ scaled by zeta in the physics, so ``a = zeta (g + u) - g`` emerges (paper eq. 1)
 Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
 v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
 ``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
-like 1/h near the deck, which the tilt clip bounds. ``lateral_correction_max_deg`` > 0
-bounds the proportional term on its own, about the trim: since the flow grows like 1/h,
-that bound binds near the deck, a tilt limit that tightens as the deck comes near
-without knowing the height. ``lateral_hold_ki`` > 0 adds an
+like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds an
 integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
 (docs/at_sea.md); the integral is the wind trim. Without a flow (the failsafe flying
@@ -93,8 +90,6 @@ class InnerLoop:
         # Rows of the inverse mixer as plain floats: this runs every control step.
         self._unmix = tuple(tuple(float(v) for v in row) for row in np.linalg.inv(mix))
         self._max_tilt_rad = math.radians(config.max_tilt_deg)
-        c = config.lateral_correction_max_deg
-        self._correction_max_rad = math.radians(c) if c > 0.0 else None  # None: max_tilt alone
         self.yaw_ref_rad = 0.0
         self.saturated = False
         self.flow_integral = [0.0, 0.0]  # int fu dt, int fv dt (lateral_hold_ki > 0 only)
@@ -144,19 +139,6 @@ class InnerLoop:
         lim = self._max_tilt_rad
         fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
         ki = self.k_i
-        c = self._correction_max_rad
-        if c is not None:  # the proportional correction about the trim, bounded on its own
-            if ki > 0.0:
-                cap = lim / ki
-                i = self.flow_integral
-                i[0] = min(max(i[0] + fu * self.dt_s, -cap), cap)
-                i[1] = min(max(i[1] + fv * self.dt_s, -cap), cap)
-                tp, tr = -ki * i[0], -ki * i[1]
-            else:
-                tp = tr = 0.0
-            pitch = min(max(tp + min(max(-k * fu, -c), c), -lim), lim)
-            roll = min(max(tr + min(max(-k * fv, -c), c), -lim), lim)
-            return roll, pitch
         if ki > 0.0:  # the integral, bounded so its own share stays within the tilt limit
             cap = lim / ki
             i = self.flow_integral
