@@ -6,9 +6,9 @@
 Prints, per sweep (per scheme and condition where it crosses them): soft landings, the
 failures by first reason (as matrix.md names them), impacts above 0.5 m/s (whoever flew),
 landings the failsafe engaged in, and the touchdowns' normal speed, tilt to the deck and
-offset from the deck's centre, and the deck's own tilt at contact (p50 / p90). ``--pair A B``: the draws B shares with A (the same
-ids: the same seeds), soft in both, only in B, only in A, and the exact two-sided sign test
-on the discordant draws. The docs quote these figures.
+offset from the deck's centre, and the deck's own tilt at contact (p50 / p90).
+``--pair A B``: the draws B shares with A (the same ids: the same seeds), soft in both, only
+in B, only in A, and the exact two-sided sign test on the discordant draws. The docs quote these figures.
 """
 
 import math

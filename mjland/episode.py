@@ -112,8 +112,13 @@ class Episode:
 
     @property
     def max_steps(self) -> int:
-        """Control steps in ``run.max_time_s``: the time limit."""
-        return int(round(self.run.max_time_s / self.dt_s))
+        """Control steps in ``run.max_time_s``, the time limit, plus the timing's longest hold when it is on.
+
+        Waiting for a quiet deck is not the descent's time: a timed landing gets ``run.max_time_s``
+        for its flight and up to ``guidance.timing_max_wait_s`` on top for the hold.
+        """
+        wait = self.timing.params.max_wait_s if self.timing is not None else 0.0
+        return int(round((self.run.max_time_s + wait) / self.dt_s))
 
     @property
     def steps(self) -> int:

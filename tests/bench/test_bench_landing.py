@@ -42,7 +42,8 @@ def test_rtf_is_the_median_of_the_synthetic_repeats(monkeypatch):
     assert out["synthetic_runs_identical"]
     assert out["rtf_vision_no_record"] == 6.25  # 10 s in 1.6 s
     # Every simulated second counts, the hover's too: 12 s in 4.8 s; the landing's alone 10 / 4.8.
-    assert out["rtf_vision_at_sea"] == 2.5 and out["rtf_vision_at_sea_landing_only"] == pytest.approx(10 / 4.8)
+    assert out["rtf_vision_at_sea"] == 2.5
+    assert out["rtf_vision_at_sea_landing_only"] == pytest.approx(10 / 4.8)
     assert out["rtf_synthetic_at_sea"] == 20.0  # median of 12 / (1.2, 0.6, 0.48, 2.4, 0.24)
     assert out["rtf_vision_at_sea_camera"] == 2.0
     assert seen[:7] == [{}] * 7 and all(o["sea"]["state"] == 4 and o["imu"]["enabled"] for o in seen[7:])

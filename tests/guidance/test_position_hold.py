@@ -110,7 +110,7 @@ def test_position_beats_the_velocity_only_hold_in_gusts():
 
 
 def test_aiming_the_camera_holds_upwind_where_the_trimmed_camera_looks_at_the_pad():
-    """A 14 deg trim at 3 m: the vehicle settles h tan(trim) upwind, its look point on the pad; at 0 m over it."""
+    """A 14 deg trim at 3 m: it settles h tan(trim) upwind, its look point on the pad; at 0 m over it."""
     wind = np.array([-2.5, 1.0])
     hold = PositionHold(PositionHoldParams(aim_camera=True))
     r = fly(hold, wind, t_end=60.0)
@@ -118,7 +118,7 @@ def test_aiming_the_camera_holds_upwind_where_the_trimmed_camera_looks_at_the_pa
     roll, pitch = hold.trim_rad
     trim_acc = np.array([G * math.tan(pitch), -G * math.tan(roll)])
     np.testing.assert_allclose(trim_acc, -wind, atol=0.01)  # the trim still learns the wind
-    # Upwind by h a/g = 3 * (2.5, -1.0) / g: (0.76, -0.31) m; the camera, tilted by the trim, looks at the pad.
+    # Upwind by h a/g = 3 * (2.5, -1.0) / g: (0.76, -0.31) m; the trimmed camera looks at the pad.
     np.testing.assert_allclose(last[:, 1:3].mean(axis=0), 3.0 * trim_acc / G, atol=0.02)
     look = last[:, 1:3] - 3.0 * np.array([G * np.tan(last[:, 4]), -G * np.tan(last[:, 3])]).T / G
     assert np.max(np.hypot(look[:, 0], look[:, 1])) < 0.02

@@ -26,6 +26,8 @@ def test_timing_builds_the_deck_relative_estimate_without_the_position_hold():
         assert p.touchdown_height_m == pytest.approx(0.05 + parts.scene.camera_above_feet_m)
         ep = parts.episode()
         assert ep.timing is parts.timing
+        # The hold's wait comes on top of the flight's time limit: 40 s + 30 s at 100 Hz.
+        assert ep.max_steps == 7000 and ep.trajectory.capacity == 7000
         ep.reset()
         for _ in range(20):
             assert ep.step()
@@ -38,6 +40,7 @@ def test_timing_off_builds_nothing_new():
     parts = build(_marked(position_hold=True))
     try:
         assert parts.timing is None and parts.guidance.hold_position
+        assert parts.episode().max_steps == 4000  # run.max_time_s alone
     finally:
         parts.close()
     parts = build(_marked())
