@@ -148,6 +148,7 @@ def _fly(
             else {}
         )  # fmt: skip
         episode = parts.episode()
+        bar.total = round(episode.max_steps * dt, 2)  # the time limit (a timed landing's hold on top)
         if folder is not None:  # every check has passed: only now is the folder made
             out = folder.create()
             write_atomic(out / CONFIG, dump_toml(config))
