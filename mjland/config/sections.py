@@ -186,6 +186,11 @@ class VisionConfig:
         False, Flag(),
         "an inertial-filter estimate the accelerometer contradicts is reported invalid (the failsafe acts)",
     )  # fmt: skip
+    # A filter sure of a flow the frames keep contradicting gates them all out and coasts (docs/vision.md).
+    flow_release_after: int = key(
+        0, Int(0, 1000),
+        "after this many frames in a row gated out, the inertial filter forgets its flow estimate; 0: never",
+    )  # fmt: skip
     # A camera's timestamps give the estimator its latency: it runs that far behind on the IMU.
     latency_compensation_s: float | str = key(
         NOMINAL, NominalOr(0.0, 0.5),

@@ -57,6 +57,9 @@ class FlowFilterParams:
     h_max_m: float = 100.0
     gate_sigma: float = 6.0  # innovations beyond this many sigmas are rejected ...
     reclone_after: int = 5  # ... until this many in a row: then the keyframe's clone restarts
+    # ... and when this many frames in a row disagree, the flow itself is released: its spread
+    # back to x0_sigma, so the camera can pull a state the prediction carried away (0: never).
+    release_after: int = 0
     x_max: float = 5.0  # |x| bound (1/s): 5 m/s at 1 m
     consistency_window: int = 20  # frames the consistency check looks back over
     consistency_nis_max: float = 9.0  # mean normalised innovation squared: a sustained 3 sigma
@@ -77,6 +80,8 @@ class FlowFilterParams:
         if self.min_keyframe_age < 1 or self.reclone_after < 1 or self.consistency_window < 2:
             raise ValueError("FlowFilterParams: min_keyframe_age and reclone_after must be >= 1, "
                              "consistency_window >= 2")
+        if self.release_after and self.release_after < self.reclone_after:
+            raise ValueError("FlowFilterParams: release_after must be 0 (never) or >= reclone_after")
 
 
 class FlowFilter:
@@ -95,7 +100,9 @@ class FlowFilter:
         self.cov = np.diag([p.x0_sigma**2, p.s0_sigma**2, p.deck_accel0_sigma_mps2**2])
         self._clones: list[int] = []  # keyframe serials, in state order after BASE
         self._misses: dict[int, int] = {}  # consecutive gated-out innovations per keyframe
+        self._gated_run = 0  # consecutive gated-out innovations, any keyframe
         self.rejected = 0
+        self.released = 0  # times the flow was released (a run of release_after gated frames)
         self._normalised: deque[float] = deque(maxlen=self.params.consistency_window)
         self.consistent = True
         self.inconsistency = ""
@@ -214,6 +221,15 @@ class FlowFilter:
         self._check_consistency(innov / math.sqrt(var))
         if innov * innov > p.gate_sigma**2 * var:
             self.rejected += 1
+            self._gated_run += 1
+            if p.release_after and self._gated_run >= p.release_after:
+                # Recloning did not make the frames fit: the flow estimate, not the anchor, is
+                # wrong and too sure of itself. Forget what it knows of x; the clones stay.
+                self._gated_run = 0
+                self.released += 1
+                self.cov[X, :] = 0.0
+                self.cov[:, X] = 0.0
+                self.cov[X, X] = p.x0_sigma**2
             self._misses[serial] = self._misses.get(serial, 0) + 1
             if self._misses[serial] >= p.reclone_after:
                 # This keyframe disagrees with the state for good (a bad anchor, or the
@@ -225,6 +241,7 @@ class FlowFilter:
                 self.state[c] = self.state[S] + float(log_ratio)
             return False
         self._misses[serial] = 0
+        self._gated_run = 0
         k = Ph / var
         self.state = self.state + k * innov
         self.state[S] = min(max(self.state[S], self._s_lo), self._s_hi)

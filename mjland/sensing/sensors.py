@@ -29,6 +29,7 @@ import numpy as np
 from mjland.config import CameraConfig, Config, SensorConfig, SensorLossConfig
 from mjland.estimation.attitude import AttitudeParams
 from mjland.estimation.flow import FlowParams
+from mjland.estimation.flow_filter import FlowFilterParams
 from mjland.estimation.vision import VisionEstimator
 from mjland.interfaces import FlowEstimator, SensedScene
 from mjland.sensing.sensor_loss import LossWindow
@@ -165,6 +166,7 @@ class VisionSensor:
         )
         gravity = float(-scene.model.opt.gravity[2])  # a model constant, not the state
         latency = (camera or CameraConfig()).latency_s  # the camera's nominal delay, as its timestamps give
+        release = FlowFilterParams(release_after=v.flow_release_after) if v.flow_release_after else None
         self.estimator: FlowEstimator = estimator or VisionEstimator.named(
             self.camera.intrinsics,
             self.camera.camera_from_body,
@@ -174,6 +176,7 @@ class VisionSensor:
             attitude_params=AttitudeParams(gravity_mps2=gravity),
             deck_normal=v.deck_normal,
             consistency_gate=v.consistency_gate,
+            filter_params=release,
             latency_steps=math.ceil(v.latency_s(latency) / self.control_dt_s - 1e-9),
         )
         self.loss = LossWindow(loss or SensorLossConfig())  # an injected loss: black frames

@@ -191,3 +191,10 @@ def test_the_consistency_check_leaves_the_estimate_alone():
     r1 = _fly(FlowFilterParams(), n=300, accel_bias=0.5)
     r2 = _fly(FlowFilterParams(consistency_nis_max=0.01, consistency_bias_max=0.01), n=300, accel_bias=0.5)
     assert np.array_equal(r1, r2)
+
+
+
+def test_the_release_comes_after_the_anchors_restart():
+    assert FlowFilterParams().release_after == 0  # never, by default
+    with pytest.raises(ValueError, match="release_after"):
+        FlowFilterParams(release_after=3)  # before the anchor's own restart (reclone_after 5)

@@ -1,0 +1,36 @@
+"""A filter sure of a wrong flow, in a landing: released, it follows the frames again."""
+
+import pytest
+
+from mjland.compose import build
+from mjland.config import Config
+
+# A calm marked deck on the grain texture (draw 34 of docs/sweeps/at_sea_ladder_vision.toml, TTAC):
+# from 4.5 m the filter gated out the frames and coasted on a flow 0.5-1.9 1/s off, until a crash.
+DRAW = {"sensor": {"kind": "vision"}, "run": {"seed": 914489, "scheme": "ttac"},
+        "platform": {"marking": "aruco", "seed": 732414, "texture": "grain", "texture_seed": 9620},
+        "wind": {"direction_deg": 13.2506174947068}}  # fmt: skip
+
+
+def _fly(release_after):
+    vision = {"flow_release_after": release_after}  # sensor.vision.flow_release_after
+    cfg = Config().with_overrides({**DRAW, "sensor": {"kind": "vision", "vision": vision}})
+    parts = build(cfg)
+    try:
+        ep = parts.episode()
+        ep.reset()
+        gated = 0
+        while ep.step():
+            gated += ep.measurement is not None and ep.measurement.reason == "measurement gated out"
+        return ep.metrics(wall_time_s=0.0).to_dict(), gated
+    finally:
+        parts.close()
+
+
+@pytest.mark.slow
+def test_released_the_flow_follows_the_frames_and_the_landing_is_soft():
+    carried, gated_carried = _fly(0)
+    released, gated_released = _fly(10)
+    assert gated_carried > 200  # the failure: the frames gated out, the estimate coasting
+    assert released["outcome"] == "touchdown" and released["soft"], released["outcome"]
+    assert gated_released < gated_carried / 2
