@@ -32,7 +32,7 @@ from typing import Any
 from mjland.config import Config
 from mjland.control.failsafe import Failsafe
 from mjland.episode import Episode
-from mjland.interfaces import Controller, FlowEstimator, Recorder, Sensor
+from mjland.interfaces import Controller, FlowEstimator, PadSensor, Recorder, Sensor
 
 
 @dataclass(frozen=True)
@@ -152,7 +152,7 @@ def make_guidance(config: Config, sensor: Sensor):
     Built when the position hold or the timing is on; its ``command()`` tilts only with the hold on.
     """
     g = config.guidance
-    measures_pad = getattr(sensor, "pad_estimator", None) is not None
+    measures_pad = isinstance(sensor, PadSensor) and sensor.pad_estimator is not None
     holds = g.position_hold and config.vehicle.lateral_hold
     if not (measures_pad and (holds or g.timing != "none")):
         return None

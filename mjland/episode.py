@@ -44,6 +44,7 @@ from mjland.guidance.timing import DeckTiming
 from mjland.interfaces import (
     Controller,
     FrameDroppingSensor,
+    PadSensor,
     Recorder,
     ReportSource,
     SceneView,
@@ -101,6 +102,7 @@ class Episode:
         self._step_info = controller if isinstance(controller, StepInfoSource) else None
         self._reporter = controller if isinstance(controller, ReportSource) else None
         self._dropper = sensor if isinstance(sensor, FrameDroppingSensor) else None
+        self._pad = sensor if isinstance(sensor, PadSensor) else None
         # Allocated here, before a run folder exists: an impossible size fails first.
         self.trajectory = Trajectory(self.max_steps)
         self.measurement: FlowMeasurement | None = None
@@ -147,8 +149,7 @@ class Episode:
         self.controller.reset()
         self.failsafe.reset()
         if self.guidance is not None:  # the hold starts from the trim the settling hover found
-            loop = getattr(self.scene, "inner_loop", None)
-            self.guidance.reset(loop.trim_rad if loop is not None else (0.0, 0.0))
+            self.guidance.reset(self.scene.inner_loop.trim_rad)
         if self.timing is not None:
             self.timing.reset()
         if self.trajectory.capacity == self.max_steps:
@@ -216,7 +217,7 @@ class Episode:
         scene, failsafe = self.scene, self.failsafe
         guidance, timing = self.guidance, self.timing
         if guidance is not None:
-            rel = guidance.observe(getattr(self.sensor, "pad_observation", None))
+            rel = guidance.observe(self._pad.pad_observation if self._pad is not None else None)
             if timing is not None:  # before the failsafe: it still overrides
                 u = timing.command(len(self.trajectory) * self.dt_s, u, meas.divergence, meas.valid,
                                    height_m=float(rel.position_m[2]), heave_m=rel.heave_m,

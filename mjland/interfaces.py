@@ -36,7 +36,7 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
-from mjland.types import FlowMeasurement, LateralCommand, StepRecord
+from mjland.types import FlowMeasurement, LateralCommand, PadObservation, StepRecord
 
 
 @runtime_checkable
@@ -214,6 +214,18 @@ class FrameDroppingSensor(Sensor, Protocol):
         """Frames the camera dropped so far (None: no camera imperfections on)."""
 
 
+@runtime_checkable
+class PadSensor(Sensor, Protocol):
+    """A sensor that measures the landing pad's pose (the vision sensor on a marked deck).
+
+    ``pad_estimator`` is None where it measures none (an unmarked deck, a user's estimator);
+    ``pad_observation`` is the latest step's ``PadObservation`` (None before the first).
+    """
+
+    pad_estimator: Any
+    pad_observation: PadObservation | None
+
+
 @dataclass(frozen=True)
 class SceneLayout:
     """What the recording draws of the model (``mjland.sim.scene.Scene.layout`` reads it from the MJCF).
@@ -317,6 +329,7 @@ __all__ = [
     "ControllerReport",
     "FlowEstimator",
     "FrameDroppingSensor",
+    "PadSensor",
     "Recorder",
     "ReportSource",
     "ReportingController",

@@ -414,8 +414,8 @@ class GuidanceConfig:
     timing_hold_height_m: float = key(
         1.5, Real(0.3, 10.0), "the height above the deck the timing holds at until it commits (m)"
     )
-    # The predictor needs 30 s of history (run.max_time_s must leave room); a deck never quiet is
-    # landed on anyway after this.
+    # The predictor needs 30 s of history; the hold's time comes on top of run.max_time_s (Episode.max_steps),
+    # and a deck never quiet is landed on anyway after this.
     timing_max_wait_s: float = key(
         30.0, Real(1.0, 600.0), "the longest hold: the descent is committed after it (s; reason 'timeout')"
     )

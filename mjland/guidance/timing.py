@@ -157,7 +157,6 @@ class DeckTiming:
         self.commit_reason: str | None = None
         self.hold_started_s: float | None = None
         self.committed_s: float | None = None
-        self.hold_height_m: float | None = None  # the height held
         self.last_verdict: Verdict | None = None
         self.law: DivergenceHold | None = None
         self._trim: float | None = None  # the controller's command averaged over the approach
@@ -166,6 +165,11 @@ class DeckTiming:
         self._last_valid_s: float | None = None
         self._next_check_s = -math.inf
         self._now = 0.0
+
+    @property
+    def hold_height_m(self) -> float | None:
+        """The height held above the deck (m): the estimate's when the hold began; None before."""
+        return self.law.hold_height_m if self.law is not None else None
 
     @property
     def hold_s(self) -> float:
@@ -204,15 +208,14 @@ class DeckTiming:
             if ok and height_m <= p.hold_height_m:
                 self.state, self.event = HOLD, HOLD
                 self.hold_started_s = t_s
-                self.hold_height_m = float(height_m)
-                self.law = DivergenceHold(self.hold_height_m, self._trim or 0.0, p)
+                self.law = DivergenceHold(float(height_m), self._trim or 0.0, p)
                 self._next_check_s = t_s
             else:
                 return u
         if self.state == COMMITTED:
             return u
         # HOLD: commit, or hold this step.
-        assert self.hold_started_s is not None and self.hold_height_m is not None and self.law is not None
+        assert self.hold_started_s is not None and self.law is not None
         reason = None
         if not ok and self._last_valid_s is not None and t_s - self._last_valid_s >= p.lost_after_s - 1e-9:
             reason = "lost"
