@@ -153,8 +153,7 @@ def make_guidance(config: Config, sensor: Sensor):
     """
     g = config.guidance
     measures_pad = isinstance(sensor, PadSensor) and sensor.pad_estimator is not None
-    holds = g.position_hold and config.vehicle.lateral_hold
-    if not (measures_pad and (holds or g.timing != "none")):
+    if not (measures_pad and g.reads_pad(config.vehicle.lateral_hold)):
         return None
     import math
 
@@ -169,7 +168,8 @@ def make_guidance(config: Config, sensor: Sensor):
     params = LateralGuidanceParams(hold=hold, position_sigma_max_m=g.position_sigma_max_m,
                                    position_sigma_per_m=g.position_sigma_per_m,
                                    normal_min_side_px=g.normal_min_side_px)  # fmt: skip
-    return LateralGuidance(params, config.scene.control_dt_s, hold_position=holds)
+    return LateralGuidance(params, config.scene.control_dt_s,
+                           hold_position=g.holds_position(config.vehicle.lateral_hold))
 
 
 def make_timing(config: Config, scene: Any, guidance: Any):

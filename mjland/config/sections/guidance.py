@@ -73,6 +73,14 @@ class GuidanceConfig:
         2.0, Real(0.0, 5.0), "the forecast's sigmas kept from each deck limit by the quiescence rule"
     )
 
+    def holds_position(self, lateral_hold: bool) -> bool:
+        """The position hold flies (it needs the vehicle's lateral hold, ``vehicle.lateral_hold``)."""
+        return self.position_hold and lateral_hold
+
+    def reads_pad(self, lateral_hold: bool) -> bool:
+        """Something reads the pad's pose: the position hold, or the touchdown's timing."""
+        return self.holds_position(lateral_hold) or self.timing != "none"
+
     def __post_init__(self):
         check_keys(self, "guidance")
         if self.tilt_near_deg > self.tilt_far_deg:

@@ -1,21 +1,6 @@
-"""Optic-flow sensors behind one interface (``mjland.interfaces.Sensor``): ``measure(scene)``, ``reset()``.
+"""The camera sensor: renders camera ``down``, runs a flow estimator on the frames and the IMU.
 
-``SyntheticSensor``: the paper's sensor, true flow plus white Gaussian noise at an
-SNR, ``sigma = rms(x_ref) / 10^(SNR/20)`` (docs/architecture.md, "The world"), seeded.
-``VisionSensor``: renders camera ``down`` and runs a flow estimator
-(``mjland.interfaces.FlowEstimator``; by default the vision estimator: gyro
-derotation, attitude, the inertial flow filter) on the frames and MuJoCo's IMU; on a
-bad frame it returns the estimator's best value with ``valid=False`` and counts the
-frame. With ``[camera]`` imperfections on (``mjland.config.CameraConfig``) the frames
-pass through ``mjland.sensing.camera_effects`` between the render and the estimator: a
-dropped frame reaches the estimator as a missing one (``update(None, ...)``, counted in
-``dropped_frames``), and ``latency_s`` delays the frame stream (a frame rendered at step k
-reaches the estimator at step k + ceil(latency / control period)). The controller never
-knows which one it has. Given the pad's layout (a marked deck: ``platform.marking``, with
-the position hold or the touchdown's timing on), the vision sensor also measures the pad's
-pose in every frame the estimator gets (``mjland.estimation.pad``) and publishes
-``pad_observation`` each step: the pose and the specific force rotated to world axes by the
-estimator's attitude.
+The whole story (camera effects, latency, the pad's pose): ``mjland.sensing.sensors``.
 """
 
 from __future__ import annotations
@@ -26,7 +11,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from mjland.config import CameraConfig, Config, SensorConfig, SensorLossConfig
+from mjland.config import CameraConfig, SensorConfig, SensorLossConfig
 from mjland.estimation.attitude import AttitudeParams
 from mjland.estimation.flow import FlowParams
 from mjland.estimation.flow_filter import FlowFilterParams
@@ -36,23 +21,8 @@ from mjland.sensing.sensor_loss import LossWindow
 from mjland.sim.deck_marking import PadLayout
 from mjland.types import FlowMeasurement, PadObservation
 
-#: The reason an injected loss gives (``[sensor_loss]``).
-INJECTED_LOSS = "sensor loss (injected)"
-
 #: The scene's deck box (models/platform.xml): the camera skips drawing the ground it hides.
 DECK_GEOM = "deck"
-
-
-def noise_sigma(snr_db: float, x_ref_rms: float) -> float:
-    """White-noise standard deviation for an SNR in dB: ``rms(x_ref) / 10^(SNR/20)``."""
-    return float(x_ref_rms) / 10.0 ** (float(snr_db) / 20.0)
-
-
-def snr_db(x_true: np.ndarray, x_est: np.ndarray) -> float:
-    """``20 log10(rms(x_true) / rms(x_est - x_true))``: the benchmark's and the sensor's SNR."""
-    t = np.asarray(x_true, dtype=float)
-    e = np.asarray(x_est, dtype=float) - t
-    return float(20.0 * np.log10(np.sqrt(np.mean(t**2)) / np.sqrt(np.mean(e**2))))
 
 
 @runtime_checkable
@@ -61,60 +31,6 @@ class CameraScene(Protocol):
 
     model: Any  # mujoco.MjModel
     textured: bool  # the model's image textures are loaded (without them the deck is blank)
-
-
-class SyntheticSensor:
-    """True flow and ventral flows plus white Gaussian noise of ``sigma`` (paper section IV).
-
-    ``loss``: an injected loss (``[sensor_loss]``), during which it gives its last value, invalid.
-    """
-
-    #: No camera: no frame to draw.
-    last_frame = None
-
-    def __init__(self, snr_db: float, x_ref_rms: float, rng: np.random.Generator,
-                 loss: SensorLossConfig | None = None):
-        if not math.isfinite(snr_db):
-            raise ValueError(f"sensor.snr_db: must be finite, got {snr_db!r}")
-        self.snr_db = float(snr_db)
-        self.sigma = noise_sigma(snr_db, x_ref_rms)
-        self.rng = rng
-        self.loss = LossWindow(loss or SensorLossConfig())
-        self.invalid_frames = 0  # only an injected loss gives an invalid measurement
-        self._held = FlowMeasurement(0.0, valid=False, reason=INJECTED_LOSS)
-
-    def reset(self) -> None:
-        """Nothing to forget: the noise stream continues (``reseed`` repeats one)."""
-        self.invalid_frames = 0
-        self.loss.reset()
-        self._held = FlowMeasurement(0.0, valid=False, reason=INJECTED_LOSS)
-
-    def reseed(self, seed: int) -> None:
-        """Start the noise stream of ``seed`` afresh (as a new sensor built with that seed)."""
-        self.rng = np.random.default_rng(seed)
-
-    def set_reference(self, x_ref_rms: float) -> None:
-        """The noise of the same SNR relative to a new reference's RMS (a new ``x_ref``)."""
-        self.sigma = noise_sigma(self.snr_db, x_ref_rms)
-
-    def close(self) -> None:
-        """Nothing to free."""
-
-    def measure(self, scene: SensedScene) -> FlowMeasurement:
-        """``scene.true_flow`` and ``scene.true_ventral_flow`` plus independent noise."""
-        n = self.rng.standard_normal(3) * self.sigma
-        vx, vy = scene.true_ventral_flow
-        m = FlowMeasurement(
-            divergence=float(scene.true_flow + n[0]),
-            ventral_x=float(vx + n[1]),
-            ventral_y=float(vy + n[2]),
-        )
-        if self.loss.on(scene):
-            self.invalid_frames += 1
-            h = self._held
-            return FlowMeasurement(h.divergence, h.ventral_x, h.ventral_y, valid=False, reason=INJECTED_LOSS)
-        self._held = m
-        return m
 
 
 class VisionSensor:
@@ -373,31 +289,4 @@ class VisionSensor:
         self.close()
 
 
-def make_sensor(config: Config, scene: CameraScene, seed: int, *, estimator: FlowEstimator | None = None):
-    """The sensor ``config.sensor.kind`` names, seeded with ``seed`` (synthetic noise).
-
-    ``estimator``: a user's flow estimator for the camera (``sensor.kind = "vision"`` only).
-    """
-    s = config.sensor
-    if estimator is not None and s.kind != "vision":
-        from mjland.config import ConfigError
-
-        raise ConfigError(
-            f"sensor.kind: a flow estimator works on camera frames: use 'vision', got {s.kind!r}"
-        )
-    if s.kind == "synthetic":
-        return SyntheticSensor(s.snr_db, abs(config.run.x_ref), np.random.default_rng(seed),
-                               loss=config.sensor_loss)  # fmt: skip
-    if s.kind == "vision":
-        pad = None
-        g = config.guidance
-        if (g.position_hold and config.vehicle.lateral_hold) or g.timing != "none":  # (nothing else reads it)
-            from mjland.sim.deck_marking import marking_layout
-
-            pad = marking_layout(config.platform.marking)
-        return VisionSensor(
-            scene, s, config.scene.control_dt_s, estimator=estimator, camera=config.camera, seed=seed,
-            loss=config.sensor_loss, pad=pad, pad_frame_divisor=g.pad_frame_divisor,
-            pad_min_side_px=g.pad_min_side_px,
-        )
-    raise ValueError(f"sensor.kind: got {s.kind!r}; allowed: 'vision', 'synthetic'")
+__all__ = ["DECK_GEOM", "CameraScene", "VisionSensor"]
