@@ -93,3 +93,4 @@ nav:
       - mjland.campaigns: api/campaigns.md
       - mjland.bench: api/bench.md
       - mjland.process: api/process.md
+      - mjland.cli: api/cli.md

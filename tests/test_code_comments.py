@@ -77,7 +77,7 @@ def _top_level_names() -> list[str]:
 def test_the_architecture_page_names_every_top_level_package_and_module():
     text = ARCHITECTURE.read_text()
     names = _top_level_names()
-    assert {"sim/", "episode.py", "interfaces.py", "cli.py"} <= set(names)  # the listing works
+    assert {"sim/", "episode.py", "interfaces.py", "cli/"} <= set(names)  # the listing works
     missing = [n for n in names if f"`{n}`" not in text]
     assert missing == [], f"docs/architecture.md does not name {missing} (its section 'Packages')"
 

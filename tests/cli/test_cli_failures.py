@@ -59,7 +59,7 @@ def cli(tmp_path, monkeypatch, capsys):
 # -- extreme numbers, paths, corrupt files: refused before any work, nothing written --------------
 
 def _corrupt_files(tmp_path: Path) -> dict[str, Path]:
-    models = Path(__file__).resolve().parents[1] / "models"
+    models = Path(__file__).resolve().parents[2] / "models"
     trunc = tmp_path / "trunc.npz"
     trunc.write_bytes((models / "koopman_affine.npz").read_bytes()[:300])
     shutil.copy(models / "koopman_affine.json", tmp_path / "trunc.json")
