@@ -32,7 +32,7 @@ from typing import Any
 from mjland.config import Config
 from mjland.control.failsafe import Failsafe
 from mjland.episode import Episode
-from mjland.interfaces import Controller, FlowEstimator, PadSensor, Recorder, Sensor
+from mjland.interfaces import Controller, FlowEstimator, HeightSensor, PadSensor, Recorder, Sensor
 
 
 @dataclass(frozen=True)
@@ -134,6 +134,7 @@ def build(
         failsafe = make_failsafe(config, scene)
         guidance = make_guidance(config, sensor)
         timing = make_timing(config, scene, guidance)
+        check_height_source(config, sensor)
     except BaseException:
         if built_sensor is not None:
             built_sensor.close()
@@ -209,10 +210,26 @@ def make_timing(config: Config, scene: Any, guidance: Any):
     return DeckTiming(params, config.scene.control_dt_s)
 
 
+def check_height_source(config: Config, sensor: Sensor) -> None:
+    """``vehicle.lateral_hold_min_height_m`` > 0 needs a sensor that estimates the height: ``ConfigError`` if not.
+
+    Without one it would silently never act (the paper's synthetic sensor, a user's estimator).
+    """
+    if config.vehicle.lateral_hold_min_height_m <= 0.0:
+        return
+    if not (isinstance(sensor, HeightSensor) and sensor.height_estimate_m is not None):
+        from mjland.config import ConfigError
+
+        raise ConfigError(
+            "vehicle.lateral_hold_min_height_m: > 0 needs the sensor's height estimate, and this sensor has "
+            "none (the shipped vision sensor with its own flow filter has one); allowed here: 0"
+        )
+
+
 def _estimator_of(sensor: Sensor) -> FlowEstimator | None:
     from mjland.sensing.sensors import VisionSensor
 
     return sensor.estimator if isinstance(sensor, VisionSensor) else None
 
 
-__all__ = ["Parts", "build", "load_model", "make_guidance", "make_scene", "make_timing"]
+__all__ = ["Parts", "build", "check_height_source", "load_model", "make_guidance", "make_scene", "make_timing"]

@@ -44,6 +44,7 @@ from mjland.guidance.timing import DeckTiming
 from mjland.interfaces import (
     Controller,
     FrameDroppingSensor,
+    HeightSensor,
     PadSensor,
     Recorder,
     ReportSource,
@@ -53,6 +54,7 @@ from mjland.interfaces import (
 )
 from mjland.results.metrics import Metrics, compute_metrics
 from mjland.results.trajectory import Trajectory
+from mjland.sim.vehicle import flow_for_hold
 from mjland.types import FlowMeasurement, Outcome, StepRecord, record_fields
 
 SENSOR_LOST = "sensor lost"
@@ -99,6 +101,8 @@ class Episode:
         self.guidance = guidance
         self.timing = timing
         self._hold = config.vehicle.lateral_hold
+        self._height = sensor if isinstance(sensor, HeightSensor) else None
+        self._min_height_m = config.vehicle.lateral_hold_min_height_m if self._height is not None else 0.0
         self._step_info = controller if isinstance(controller, StepInfoSource) else None
         self._reporter = controller if isinstance(controller, ReportSource) else None
         self._dropper = sensor if isinstance(sensor, FrameDroppingSensor) else None
@@ -267,6 +271,8 @@ class Episode:
             recorder.log_step(rec)
         # Levelled while the failsafe flies: the held ventral flows are stale too.
         ventral = (meas.ventral_x, meas.ventral_y) if self._hold and not failsafe.engaged else None
+        if ventral is not None and self._min_height_m > 0.0:
+            ventral = flow_for_hold(ventral, self._height.height_estimate_m, self._min_height_m)
         if guidance is None:
             scene.step(u, ventral)
         else:

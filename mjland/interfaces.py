@@ -226,6 +226,17 @@ class PadSensor(Sensor, Protocol):
     pad_observation: PadObservation | None
 
 
+@runtime_checkable
+class HeightSensor(Sensor, Protocol):
+    """A sensor that estimates the camera's height above the deck (the vision sensor's flow filter).
+
+    ``height_estimate_m`` is None where it has none (a user's estimator, a filter-less flow source).
+    """
+
+    @property
+    def height_estimate_m(self) -> float | None: ...
+
+
 @dataclass(frozen=True)
 class SceneLayout:
     """What the recording draws of the model (``mjland.sim.scene.Scene.layout`` reads it from the MJCF).
@@ -329,6 +340,7 @@ __all__ = [
     "ControllerReport",
     "FlowEstimator",
     "FrameDroppingSensor",
+    "HeightSensor",
     "PadSensor",
     "Recorder",
     "ReportSource",

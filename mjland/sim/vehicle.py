@@ -12,7 +12,8 @@ scaled by zeta in the physics, so ``a = zeta (g + u) - g`` emerges (paper eq. 1)
 Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
 v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
 ``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
-like 1/h near the deck, which the tilt clip bounds. ``lateral_hold_ki`` > 0 adds an
+like 1/h near the deck, which the tilt clip bounds (``[vehicle] lateral_hold_min_height_m``
+stops the rise below a height the sensor estimates: ``flow_for_hold``, applied by the episode). ``lateral_hold_ki`` > 0 adds an
 integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
 (docs/at_sea.md); the integral is the wind trim. Without a flow (the failsafe flying
@@ -67,6 +68,20 @@ def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, f
     pitch = math.asin(1.0 if s > 1.0 else -1.0 if s < -1.0 else s)
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return roll, pitch, yaw
+
+
+def flow_for_hold(ventral_flow: tuple[float, float], height_m: float | None,
+                  min_height_m: float) -> tuple[float, float]:
+    """The ventral flow the lateral hold acts on: ``v / max(h, min_height_m)`` rather than ``v / h``.
+
+    ``height_m``: the sensor's estimate of the camera's height (None or not finite: unknown,
+    the flow unchanged); ``min_height_m`` <= 0: off. Below ``min_height_m`` the flow is scaled
+    by ``h / min_height_m``: the hold's gain on the drift stops rising like 1/h near the deck.
+    """
+    if min_height_m <= 0.0 or height_m is None or not height_m < min_height_m:  # (NaN: unknown)
+        return ventral_flow
+    s = max(float(height_m), 0.0) / min_height_m
+    return ventral_flow[0] * s, ventral_flow[1] * s
 
 
 class InnerLoop:

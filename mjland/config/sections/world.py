@@ -117,6 +117,12 @@ class VehicleConfig:
     tipover_deg: float = key(
         60.0, Real(0.0, 180.0, lo_open=True), "a tilt past this ends the run as tipped over (deg)"
     )
+    # Near the deck the ventral flow v/h of a given drift grows like 1/h, and with it the tilt the hold
+    # asks for: at sea the vehicle met the deck tilted past its wind's demand (docs/at_sea_results.md).
+    lateral_hold_min_height_m: float = key(
+        0.0, Real(0.0, 10.0),
+        "below this estimated height the lateral hold acts on v / this height, not v / h (m; 0: off)",
+    )
     # Room for the trim a 10 m/s wind needs.
     max_tilt_deg: float = key(
         30.0, Real(0.0, 45.0, lo_open=True), "the most tilt the lateral hold may ask for (deg)"

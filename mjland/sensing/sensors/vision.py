@@ -15,6 +15,7 @@ from mjland.config import CameraConfig, SensorConfig, SensorLossConfig
 from mjland.estimation.attitude import AttitudeParams
 from mjland.estimation.flow import FlowParams
 from mjland.estimation.flow_filter import FlowFilterParams
+from mjland.estimation.modes import InertialFlow
 from mjland.estimation.vision import VisionEstimator
 from mjland.interfaces import FlowEstimator, SensedScene
 from mjland.sensing.sensor_loss import LossWindow
@@ -150,6 +151,13 @@ class VisionSensor:
             gyro = accel = None
         self._accel = accel
         return k, (self.control_dt_s if k > 0 else 0.0), gyro, accel
+
+    @property
+    def height_estimate_m(self) -> float | None:
+        """The flow filter's estimate of the camera's height above the deck (m); None without the filter."""
+        est = self.estimator
+        flow = est.flow if isinstance(est, VisionEstimator) else None
+        return flow.filter.height_m if isinstance(flow, InertialFlow) else None
 
     def measure(self, scene: SensedScene) -> FlowMeasurement:
         """Render every ``frame_divisor`` steps, then the estimator's update; never raises on a bad frame."""
