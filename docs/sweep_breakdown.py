@@ -5,7 +5,7 @@
 
 Prints, per sweep (per scheme and condition where it crosses them): soft landings, the
 failures by first reason (as matrix.md names them), impacts above 0.5 m/s (whoever flew),
-landings the failsafe engaged in, and the touchdowns' normal speed, tilt to the deck and
+landings the failsafe engaged in, and the touchdowns' normal and lateral speed, tilt to the deck and
 offset from the deck's centre, and the deck's own tilt at contact (p50 / p90).
 ``--pair A B``: the draws B shares with A (the same ids: the same seeds), soft in both, only
 in B, only in A, and the exact two-sided sign test on the discordant draws. The docs quote these figures.
@@ -49,6 +49,7 @@ def breakdown(folder: Path) -> str:
             f"{', '.join(f'{k} {v}' for k, v in fails.most_common()) or '-'}; "
             f"impacts > 0.5 m/s {impacts}; failsafe engaged {engaged}; "
             f"touchdown normal speed p50/p90 {_pcts(rs, 'touchdown_speed_mps')} m/s, "
+            f"lateral speed {_pcts(rs, 'touchdown_lateral_speed_mps')} m/s, "
             f"tilt to deck {_pcts(rs, 'vehicle_tilt_to_deck_deg')} deg, "
             f"the deck's own tilt at contact {_pcts(rs, 'deck_tilt_at_contact_deg')} deg, "
             f"offset {_pcts(rs, 'touchdown_offset_m')} m"
