@@ -54,6 +54,7 @@ not_in_nav: |
   /compare/
   /sweeps/
   /vision_camera_faults.md
+  /at_sea_tilt_demand*.md
 nav:
   - Home: index.md
   - Getting started: getting_started.md
