@@ -1,6 +1,7 @@
-"""How much of the tilt at touchdown the wind itself demands, on a sweep's draws (a diagnosis: it reads the truth).
+"""How much of the tilt at touchdown the wind demands, on a sweep's draws (a diagnosis: it reads the truth).
 
-    .venv/bin/python docs/at_sea_tilt_demand.py docs/sweeps/at_sea_target.toml --n 100 --workers 2 --out docs/at_sea_tilt_demand.md
+    .venv/bin/python docs/at_sea_tilt_demand.py docs/sweeps/at_sea_target.toml --n 100 --workers 2 \
+        --out docs/at_sea_tilt_demand.md
 
 A vehicle holding station in a wind tilts until its thrust's horizontal share balances the
 drag on it: the tilt the wind demands is ``atan(|F_drag,h| / (m g))``, with the drag the
@@ -59,7 +60,8 @@ def _fly(args) -> dict:
         parts.close()
     last = int(round(1.0 / cfg.scene.control_dt_s))
     v = cfg.wind.mean_speed_mps  # the steady wind alone, on the vehicle held still and level
-    f = wind.drag.force_world([0.0, 0.0, 0.0], [v, 0.0, 0.0], [1, 0, 0, 0, 1, 0, 0, 0, 1]) if wind else (0, 0, 0)
+    level = [1, 0, 0, 0, 1, 0, 0, 0, 1]
+    f = wind.drag.force_world([0.0, 0.0, 0.0], [v, 0.0, 0.0], level) if wind is not None else (0, 0, 0)
     return dict(id=i, outcome=m["outcome"], soft=m["soft"], tilt=m.get("vehicle_tilt_to_deck_deg"),
                 steady=math.degrees(math.atan2(math.hypot(f[0], f[1]), mg)), mean_mps=v,
                 demand=demand[-1] if demand else math.nan,
@@ -102,15 +104,18 @@ def _report(a, rows) -> list[str]:
         return "-" if v is None else format(v, fmt)
 
     for r in rows:
-        out.append(f"| {r['id']} | {r['outcome']} | {r['soft']} | {num(r['tilt'], '.1f')} | {r['demand']:.1f} | "
-                   f"{r['demand_1s']:.1f} | {r['command']:.1f} | {num(r['lateral'], '.2f')} | "
+        out.append(f"| {r['id']} | {r['outcome']} | {r['soft']} | {num(r['tilt'], '.1f')} | "
+                   f"{r['demand']:.1f} | {r['demand_1s']:.1f} | {r['command']:.1f} | "
+                   f"{num(r['lateral'], '.2f')} | "
                    f"{num(r['normal'], '.3f')} |")  # fmt: skip
     touched = [r for r in rows if r["tilt"] is not None]
     tilted = [r for r in touched if r["tilt"] > lim]
     bound = [r for r in tilted if r["demand_1s"] > lim]
     over = [r["tilt"] - r["demand_1s"] for r in touched]
     demand = [r["demand_1s"] for r in touched]
-    out += ["", f"The steady {rows[0]['mean_mps']:g} m/s wind alone demands {rows[0]['steady']:.1f} deg of trim. "
+    steady = f"The steady {rows[0]['mean_mps']:g} m/s wind alone demands {rows[0]['steady']:.1f} deg of trim."
+    steady += " "
+    out += ["", steady +
             f"{len(touched)} touchdowns of {len(rows)}; {len(tilted)} tilted past {lim} deg; of those, "
             f"{len(bound)} with the wind's demand over the last second past it too; tilt minus that demand "
             f"p50 {np.median(over):+.1f} deg, p90 {np.percentile(over, 90):+.1f} deg; the demand p50 "

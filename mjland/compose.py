@@ -211,7 +211,7 @@ def make_timing(config: Config, scene: Any, guidance: Any):
 
 
 def check_height_source(config: Config, sensor: Sensor) -> None:
-    """``vehicle.lateral_hold_min_height_m`` > 0 needs a sensor that estimates the height: ``ConfigError`` if not.
+    """``vehicle.lateral_hold_min_height_m`` > 0 needs a sensor's height estimate: ``ConfigError`` if none.
 
     Without one it would silently never act (the paper's synthetic sensor, a user's estimator).
     """
@@ -232,4 +232,5 @@ def _estimator_of(sensor: Sensor) -> FlowEstimator | None:
     return sensor.estimator if isinstance(sensor, VisionSensor) else None
 
 
-__all__ = ["Parts", "build", "check_height_source", "load_model", "make_guidance", "make_scene", "make_timing"]
+__all__ = ["Parts", "build", "check_height_source", "load_model", "make_guidance", "make_scene",
+           "make_timing"]

@@ -271,7 +271,7 @@ class Episode:
             recorder.log_step(rec)
         # Levelled while the failsafe flies: the held ventral flows are stale too.
         ventral = (meas.ventral_x, meas.ventral_y) if self._hold and not failsafe.engaged else None
-        if ventral is not None and self._min_height_m > 0.0:
+        if ventral is not None and self._min_height_m > 0.0 and self._height is not None:
             ventral = flow_for_hold(ventral, self._height.height_estimate_m, self._min_height_m)
         if guidance is None:
             scene.step(u, ventral)

@@ -234,7 +234,9 @@ class HeightSensor(Sensor, Protocol):
     """
 
     @property
-    def height_estimate_m(self) -> float | None: ...
+    def height_estimate_m(self) -> float | None:
+        """The camera's estimated height above the deck (m), or None."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ Lateral hold: ``ventral_flow = (vx/h, vy/h)`` in image axes (u right = body +x,
 v down = body -y) commands a tilt against the lateral velocity, ``pitch = -k fu``,
 ``roll = -k fv``, clipped to ``max_tilt``. It needs no height: the loop gain rises
 like 1/h near the deck, which the tilt clip bounds (``[vehicle] lateral_hold_min_height_m``
-stops the rise below a height the sensor estimates: ``flow_for_hold``, applied by the episode). ``lateral_hold_ki`` > 0 adds an
+stops the rise below a height the sensor estimates: ``flow_for_hold``, applied by the episode).
+``lateral_hold_ki`` > 0 adds an
 integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt``):
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
 (docs/at_sea.md); the integral is the wind trim. Without a flow (the failsafe flying

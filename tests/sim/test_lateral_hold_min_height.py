@@ -1,4 +1,4 @@
-"""The lateral hold's gain held below a height (``[vehicle] lateral_hold_min_height_m``): the pure rule and its wiring."""
+"""The lateral hold's gain held below a height (``vehicle.lateral_hold_min_height_m``): rule, wiring."""
 
 import math
 
@@ -29,11 +29,12 @@ def test_below_it_the_hold_sees_the_drift_over_the_held_height():
 
 def test_it_needs_a_sensor_that_estimates_the_height():
     with pytest.raises(ConfigError, match="vehicle.lateral_hold_min_height_m"):
-        build(Config().with_overrides({"vehicle": {"lateral_hold_min_height_m": 0.5}}))  # the synthetic sensor
+        # The synthetic sensor: no height estimate.
+        build(Config().with_overrides({"vehicle": {"lateral_hold_min_height_m": 0.5}}))
 
 
 def _ventral_flown(monkeypatch, height_m, min_height_m, steps=25):
-    """(measured, flown) ventral flows over ``steps`` of a vision landing whose height estimate reads ``height_m``."""
+    """(measured, flown) ventral flows over ``steps`` of a vision landing whose height reads ``height_m``."""
     monkeypatch.setattr(VisionSensor, "height_estimate_m", property(lambda self: height_m))
     cfg = Config().with_overrides({"sensor": {"kind": "vision"}, "run": {"seed": 5, "max_time_s": 2.0},
                                    "vehicle": {"lateral_hold_min_height_m": min_height_m}})  # fmt: skip
