@@ -168,7 +168,8 @@ def make_guidance(config: Config, sensor: Sensor):
     )
     params = LateralGuidanceParams(hold=hold, position_sigma_max_m=g.position_sigma_max_m,
                                    position_sigma_per_m=g.position_sigma_per_m,
-                                   normal_min_side_px=g.normal_min_side_px)  # fmt: skip
+                                   normal_min_side_px=g.normal_min_side_px,
+                                   coast_max_s=g.pad_coast_max_s)  # fmt: skip
     return LateralGuidance(params, config.scene.control_dt_s,
                            hold_position=g.holds_position(config.vehicle.lateral_hold))
 

@@ -8,8 +8,10 @@ with the height, and its deck normal only from a marker large enough for the pos
 rotation to be good) and publishes a ``DeckRelative``: the
 vehicle's position and velocity relative to the pad centre, their sigma, the deck's
 heave, roll and pitch, and ``valid``: a pose has been fused and the horizontal position
-sigma is within ``position_sigma_max_m``. Out of view the filter coasts on the IMU and
-its sigma grows; past the limit the position is unknown.
+sigma is within ``position_sigma_max_m``, and a pose was fused within ``coast_max_s``. Out of
+view the filter coasts on the IMU and its sigma grows; past either limit the position is
+unknown (the sigma alone lets it coast too long: its process noise does not cover the
+attitude estimate's error, docs/guidance.md).
 
 ``command`` turns a known position into a ``LateralCommand`` through ``PositionHold``
 (the inner loop flies its tilts instead of the ventral-flow hold, and takes its trim
@@ -61,6 +63,7 @@ class LateralGuidanceParams:
     position_sigma_per_m: float = 0.03  # the attitude estimate's error moves a world position too
     position_sigma_min_m: float = 0.01
     normal_min_side_px: float = 18.0
+    coast_max_s: float = 1.5  # the longest the position stays known with no pose fused (inf: the sigma alone)
 
     def __post_init__(self):
         names = ("position_sigma_max_m", "position_sigma_per_m", "position_sigma_min_m", "normal_min_side_px")
@@ -68,6 +71,9 @@ class LateralGuidanceParams:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"LateralGuidanceParams.{name}: must be a number > 0, got {v!r}")
+        c = self.coast_max_s
+        if not (isinstance(c, (int, float)) and c > 0 and not math.isnan(c)):
+            raise ValueError(f"LateralGuidanceParams.coast_max_s: must be > 0 (inf: no limit), got {c!r}")
 
 
 class LateralGuidance:
@@ -88,6 +94,7 @@ class LateralGuidance:
         self.filter.reset()
         self.hold.reset(trim_rad)
         self._fused = False
+        self._since_pose = 0  # steps since a pose was fused
         self.last: DeckRelative | None = None
         self.steps = 0  # steps observed
         self.known_steps = 0  # steps with the position known
@@ -109,9 +116,12 @@ class LateralGuidance:
             normal = obs.normal_world if big else None
             seen = f.update(None, normal, sigma_p, position_world=pw)
             self._fused = self._fused or seen
+        self._since_pose = 0 if seen else self._since_pose + 1
         sig = f.position_sigma_m
         sigma = float(max(sig[0], sig[1]))
         valid = self._fused and sigma <= self.params.position_sigma_max_m
+        if valid and self._since_pose * self.dt_s > self.params.coast_max_s:
+            valid = False
         heave, _, roll, _, pitch, _ = f.deck
         rel = DeckRelative(f.position_m, f.velocity_mps, sigma, valid, heave, roll, pitch, seen)
         self.last = rel

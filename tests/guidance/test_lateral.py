@@ -22,7 +22,7 @@ def _pose(pos, side_px=40.0):
 
 
 def test_unknown_until_a_pose_then_known_then_lost_when_coasting():
-    g = LateralGuidance()
+    g = LateralGuidance(LateralGuidanceParams(coast_max_s=math.inf))  # lost by its sigma alone
     for _ in range(50):  # IMU only: the prior's 10 m sigma, never known
         rel = g.observe(PadObservation(HOVER))
         assert not rel.valid and g.command() is None
@@ -38,6 +38,23 @@ def test_unknown_until_a_pose_then_known_then_lost_when_coasting():
         assert steps < 100_000
     assert rel.sigma_m > g.params.position_sigma_max_m > sigma_seen
     assert g.command() is None
+
+
+def test_with_no_pose_for_coast_max_s_the_position_is_unknown_whatever_its_sigma():
+    dt = 0.01
+    g = LateralGuidance(LateralGuidanceParams(coast_max_s=0.5), dt)
+    for _ in range(20):
+        rel = g.observe(_pose((0.5, 0.2, 2.0)))
+    assert rel.valid
+    coasted = 0
+    while rel.valid:
+        rel = g.observe(PadObservation(HOVER))
+        coasted += 1
+    assert coasted == 51  # 0.5 s of coasting is still known; the step past it is not
+    assert rel.sigma_m < g.params.position_sigma_max_m  # the sigma alone would still call it known
+    assert g.command() is None
+    rel = g.observe(_pose((0.5, 0.2, 2.0)))  # a pose again: known again
+    assert rel.valid and g.command() is not None
 
 
 def test_missing_imu_sample_coasts_without_acceleration():
@@ -77,3 +94,6 @@ def test_small_marker_gives_position_but_not_the_normal():
 def test_params_refuse_nonsense():
     with pytest.raises(ValueError, match="position_sigma_max_m"):
         LateralGuidanceParams(position_sigma_max_m=0.0)
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="coast_max_s"):
+            LateralGuidanceParams(coast_max_s=bad)

@@ -7,6 +7,7 @@ import pytest
 
 from mjland.compose import build
 from mjland.config import Config
+from mjland.guidance.lateral import LateralGuidanceParams
 from mjland.sim.scene import Scene
 from mjland.sim.vehicle import InnerLoop
 from mjland.types import LateralCommand
@@ -139,3 +140,14 @@ def test_the_old_path_is_unchanged_without_a_lateral_command():
         flow = (0.1 * math.sin(k), -0.05 * k)
         assert a.command(0.5, (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), flow) == b.command(
             0.5, (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), flow, None)
+
+
+def test_the_coast_limit_is_the_configs():
+    cfg = Config().with_overrides({"sensor": {"kind": "vision"}, "platform": {"marking": "aruco"},
+                                   "guidance": {"position_hold": True, "pad_coast_max_s": 0.7}})  # fmt: skip
+    parts = build(cfg)
+    try:
+        assert parts.guidance.params.coast_max_s == 0.7
+    finally:
+        parts.close()
+    assert Config().guidance.pad_coast_max_s == LateralGuidanceParams().coast_max_s  # one default

@@ -13,9 +13,9 @@ SEED = 1003  # evaluation range (>= 1000); tuning used seeds 0-9
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
-    "not met yet: in a 10 m/s wind the vehicle's 20-27 deg trim turns the body-fixed camera's view "
-    "off the pad, so the position is known in a few per cent of the steps (docs/guidance.md, "
-    "'Wired: the position hold in landings')"))
+    "not met: a steady 10 m/s wind alone needs 29.7 deg of trim on this vehicle, past the soft "
+    "criterion's 22.5 deg to the deck (docs/at_sea_results.md), and the trim turns the body-fixed "
+    "camera's view off the pad (docs/guidance.md, 'Wired: the position hold in landings')"))
 def test_ss5_wind10_lands_soft_within_0_3_m_of_the_pad_centre():
     o = {k: dict(v) for k, v in CONDITIONS["ss5_wind10"].items()}
     o["platform"] = {**o.get("platform", {}), "marking": "aruco"}

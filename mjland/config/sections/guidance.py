@@ -51,6 +51,11 @@ class GuidanceConfig:
     position_sigma_per_m: float = key(
         0.03, Real(0.001, 1.0), "a pad position's sigma per metre of height (m/m; attitude error included)"
     )
+    # The relative filter coasting on the IMU grows overconfident (its process noise does not cover the
+    # attitude estimate's error): with the pad out of view longer, the position is unknown.
+    pad_coast_max_s: float = key(
+        1.5, Real(0.01, 600.0), "the longest the pad's position stays known with no pose fused (s)"
+    )
     # Past this the position is unknown: the velocity-only hold takes over.
     position_sigma_max_m: float = key(
         0.5, Real(0.01, 10.0), "the horizontal position sigma past which the pad position is unknown (m)"
