@@ -179,6 +179,7 @@ def test_the_hover_the_loss_window_and_the_loss_table_are_pure():
 # -- decks that differ ---------------------------------------------------------------------
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 def test_the_deck_texture_varies_across_a_sweeps_draws():
     from mjland.campaigns.sweep.spec import SweepSpec
     from mjland.sim.deck_texture import deck_texture_for
@@ -194,6 +195,7 @@ def test_the_deck_texture_varies_across_a_sweeps_draws():
         assert not np.array_equal(images[0], images[i])
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 def test_every_committed_vision_campaign_draws_its_texture():
     from mjland.campaigns.doc_tables import repo_root
     from mjland.campaigns.sweep.spec import load_sweep

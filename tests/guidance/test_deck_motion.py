@@ -65,6 +65,7 @@ def test_noise_free_motion_is_predicted_almost_exactly():
     assert np.all(e < 0.03), e
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 @pytest.mark.parametrize("code", [3, 4, 5])
 def test_noisy_prediction_is_near_the_best_linear_predictor(code):
     prof = named_sea_state(code, 3)
@@ -78,6 +79,7 @@ def test_noisy_prediction_is_near_the_best_linear_predictor(code):
     assert np.all(e[1.0] < 0.6), e
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 def test_sigma_matches_the_measured_error():
     prof = named_sea_state(4, 5)
     rng = np.random.default_rng(5)

@@ -56,6 +56,7 @@ def _fly(cfg, steps, guard=None):
         parts.close()
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 def test_it_flies_the_same_with_the_truth_getters_raising(monkeypatch):
     """Sensing the pad and guiding on it read no truth: the same flight with every truth getter raising."""
     cfg = _marked(max_time_s=3.0)

@@ -50,6 +50,7 @@ def test_the_forecast_margin_and_its_end():
     assert not v.ok and v.first_violation_s == pytest.approx(T[30])
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 def test_on_a_predicted_sea_the_commits_are_quiet_in_truth():
     """Sea state 5 (roll RMS 2.5 deg: often past 5 deg): a commit's descent is within limits in truth."""
     prof = named_sea_state(5, 2)

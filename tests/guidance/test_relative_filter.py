@@ -77,6 +77,7 @@ def test_chi2_quantile():
     assert chi2_quantile(0.999, 5) == pytest.approx(20.52, rel=0.02)
 
 
+@pytest.mark.slow  # seconds of CPU: the full suite's, not the fast lane's
 @pytest.mark.parametrize("code", [3, 5])
 def test_converges_and_tracks_the_deck_better_than_one_measurement(code):
     r, f, _ = fly(code=code)
