@@ -101,8 +101,9 @@ class Episode:
         self.guidance = guidance
         self.timing = timing
         self._hold = config.vehicle.lateral_hold
-        self._height = sensor if isinstance(sensor, HeightSensor) else None
-        self._min_height_m = config.vehicle.lateral_hold_min_height_m if self._height is not None else 0.0
+        # The height source of the lateral hold's held gain; None: the hold acts on the flow as measured.
+        self._min_height_m = config.vehicle.lateral_hold_min_height_m
+        self._height = sensor if isinstance(sensor, HeightSensor) and self._min_height_m > 0.0 else None
         self._step_info = controller if isinstance(controller, StepInfoSource) else None
         self._reporter = controller if isinstance(controller, ReportSource) else None
         self._dropper = sensor if isinstance(sensor, FrameDroppingSensor) else None
@@ -271,7 +272,7 @@ class Episode:
             recorder.log_step(rec)
         # Levelled while the failsafe flies: the held ventral flows are stale too.
         ventral = (meas.ventral_x, meas.ventral_y) if self._hold and not failsafe.engaged else None
-        if ventral is not None and self._min_height_m > 0.0 and self._height is not None:
+        if ventral is not None and self._height is not None:
             ventral = flow_for_hold(ventral, self._height.height_estimate_m, self._min_height_m)
         if guidance is None:
             scene.step(u, ventral)

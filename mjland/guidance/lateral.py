@@ -72,7 +72,7 @@ class LateralGuidanceParams:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"LateralGuidanceParams.{name}: must be a number > 0, got {v!r}")
         c = self.coast_max_s
-        if not (isinstance(c, (int, float)) and c > 0 and not math.isnan(c)):
+        if not (isinstance(c, (int, float)) and c > 0):  # (NaN > 0 is False)
             raise ValueError(f"LateralGuidanceParams.coast_max_s: must be > 0 (inf: no limit), got {c!r}")
 
 
