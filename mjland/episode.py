@@ -154,7 +154,7 @@ class Episode:
         self.controller.reset()
         self.failsafe.reset()
         if self.guidance is not None:  # the hold starts from the trim the settling hover found
-            self.guidance.reset(self.scene.inner_loop.trim_rad)
+            self.guidance.reset(self.scene.inner_loop.wind_tilt_rad)
         if self.timing is not None:
             self.timing.reset()
         if self.trajectory.capacity == self.max_steps:

@@ -19,6 +19,13 @@ integral of the ventral flow (``- ki int f dt``, its share clipped to ``max_tilt
 in a steady wind the proportional term alone leaves the vehicle drifting downwind
 (docs/at_sea.md); the integral is the wind trim. Without a flow (the failsafe flying
 blind) the loop holds that trim, frozen, rather than levelling into the wind.
+Drag feed-forward (``[vehicle] drag_feedforward``): the thrust acts along body z, so the
+accelerometer's body-plane share is the air's force on the vehicle over its mass (the drag,
+gusts included). The hold adds the tilt that balances it, ``tan(pitch) = -D_x / (m g)`` and
+``tan(roll) = D_y cos(pitch) / (m g)`` in the heading frame, from the attitude estimate and the
+specific force low-passed over ``DRAG_FILTER_S`` (``drag_tilt``): the gust is met when the
+accelerometer feels it, not after the drift it causes shows in the flow, and the integral keeps
+only what the feed-forward misses (its neglect of drag along body z, the IMU's bias).
 ``set_lateral_gains`` changes the gains bumplessly (the trim tilt is kept), for the
 settling hover before a landing (``mjland.control.preroll``). A ``LateralCommand``
 (guidance holding the position over the pad, ``mjland.guidance.lateral``) replaces the
@@ -85,6 +92,34 @@ def flow_for_hold(ventral_flow: tuple[float, float], height_m: float | None,
     return ventral_flow[0] * s, ventral_flow[1] * s
 
 
+#: The drag feed-forward's low-pass time constant (s): above the 100 Hz loop's noise, below a gust.
+DRAG_FILTER_S = 0.05
+#: The least body-plane specific force it acts on (m/s^2): one count of a 16-bit accelerometer at
+#: +-2 g (MPU-6000: 6.1e-5 g). Below it there is no drag to measure (in still air the reading is
+#: MuJoCo's rounding), and the calm landings fly as they did without the feed-forward.
+ACCEL_RESOLUTION_MPS2 = 6.1e-5 * 9.80665
+
+
+def drag_tilt(specific_force_xy: tuple[float, float], quat, gravity_mps2: float) -> tuple[float, float]:
+    """(roll, pitch) in rad that balance the body-plane specific force ``(f_x, f_y)`` (m/s^2).
+
+    The thrust acts along body z, so ``(f_x, f_y)`` is the air's force on the body over its mass;
+    rotated to the heading frame by ``quat`` (w, x, y, z; the attitude estimate) it is the drag
+    ``D / m`` that a tilt ``tan(pitch) = -D_x / (m g)``, ``tan(roll) = D_y cos(pitch) / (m g)``
+    cancels (the ZYX angles the inner loop flies: pitch tilts the thrust towards +x, roll towards -y).
+    """
+    w, x, y, z = (float(v) for v in quat)
+    fx, fy = float(specific_force_xy[0]), float(specific_force_xy[1])
+    # Body x and y axes in world coordinates (the rotation's first two columns).
+    dx = fx * (1.0 - 2.0 * (y * y + z * z)) + fy * 2.0 * (x * y - z * w)
+    dy = fx * 2.0 * (x * y + z * w) + fy * (1.0 - 2.0 * (x * x + z * z))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    c, s = math.cos(yaw), math.sin(yaw)
+    hx, hy = c * dx + s * dy, -s * dx + c * dy
+    pitch = math.atan(-hx / gravity_mps2)
+    return math.atan(hy * math.cos(pitch) / gravity_mps2), pitch
+
+
 class InnerLoop:
     """u (m/s^2, relative to hover) + attitude + gyro -> four rotor thrusts (N) and a saturation flag."""
 
@@ -113,6 +148,9 @@ class InnerLoop:
         tau = config.motor_tau_s(rotors_tau_s)
         self._lag_keep = math.exp(-self.dt_s / tau) if tau > 0.0 else None  # e^(-dt/tau)
         self.motor_model = [self.hover_thrust_n] * 4  # the modelled rotor thrusts (N)
+        self._drag_keep = math.exp(-self.dt_s / DRAG_FILTER_S) if config.drag_feedforward else None
+        self.specific_force_xy = [0.0, 0.0]  # low-passed body-plane specific force (feed-forward only)
+        self.drag_tilt_rad = (0.0, 0.0)  # the feed-forward's (roll, pitch) at the latest command
 
     def reset(self) -> None:
         """Heading reference 0, no saturation, the configured gains, the flow integral emptied."""
@@ -121,6 +159,8 @@ class InnerLoop:
         self.k_p, self.k_i = self.config.lateral_hold_gain, self.config.lateral_hold_ki
         self.flow_integral = [0.0, 0.0]
         self.motor_model = [self.hover_thrust_n] * 4
+        self.specific_force_xy = [0.0, 0.0]
+        self.drag_tilt_rad = (0.0, 0.0)
 
     @property
     def hover_thrust_n(self) -> float:
@@ -145,26 +185,35 @@ class InnerLoop:
         i = self.flow_integral
         return min(max(-ki * i[1], -lim), lim), min(max(-ki * i[0], -lim), lim)
 
+    @property
+    def wind_tilt_rad(self) -> tuple[float, float]:
+        """The tilt (roll, pitch) the hold flies against the wind: its trim and the drag feed-forward."""
+        (r, p), (fr, fp), lim = self.trim_rad, self.drag_tilt_rad, self._max_tilt_rad
+        return min(max(r + fr, -lim), lim), min(max(p + fp, -lim), lim)
+
     def tilt_command(self, ventral_flow) -> tuple[float, float]:
-        """Desired (roll, pitch) in rad from the ventral flow; the held trim when None, level when off."""
+        """Desired (roll, pitch) in rad from the ventral flow; the held trim when None, level when off.
+
+        With the drag feed-forward on, its tilt (``drag_tilt_rad``, set by ``command``) is added.
+        """
         if not self.config.lateral_hold:
             return 0.0, 0.0
         if ventral_flow is None:
-            return self.trim_rad
+            return self.wind_tilt_rad
         k = self.k_p
         lim = self._max_tilt_rad
         fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
         ki = self.k_i
-        if ki > 0.0:  # the integral, bounded so its own share stays within the tilt limit
-            cap = lim / ki
+        fr, fp = self.drag_tilt_rad
+        if ki > 0.0:  # the integral, bounded so its share and the feed-forward's stay within the limit
             i = self.flow_integral
-            i[0] = min(max(i[0] + fu * self.dt_s, -cap), cap)
-            i[1] = min(max(i[1] + fv * self.dt_s, -cap), cap)
-            pitch = min(max(-k * fu - ki * i[0], -lim), lim)
-            roll = min(max(-k * fv - ki * i[1], -lim), lim)
+            i[0] = min(max(i[0] + fu * self.dt_s, (fp - lim) / ki), (fp + lim) / ki)
+            i[1] = min(max(i[1] + fv * self.dt_s, (fr - lim) / ki), (fr + lim) / ki)
+            pitch = min(max(fp - k * fu - ki * i[0], -lim), lim)
+            roll = min(max(fr - k * fv - ki * i[1], -lim), lim)
             return roll, pitch
-        pitch = min(max(-k * fu, -lim), lim)
-        roll = min(max(-k * fv, -lim), lim)
+        pitch = min(max(fp - k * fu, -lim), lim)
+        roll = min(max(fr - k * fv, -lim), lim)
         return roll, pitch
 
     def hold_tilt(self, lateral: LateralCommand) -> tuple[float, float]:
@@ -175,18 +224,29 @@ class InnerLoop:
         ki = self.k_i
         if ki > 0.0:  # the flow hold's trim -ki int f is the guidance's: a lost pad resumes from it
             cap = lim / ki
-            self.flow_integral = [min(max(-lateral.trim_pitch_rad / ki, -cap), cap),
-                                  min(max(-lateral.trim_roll_rad / ki, -cap), cap)]  # fmt: skip
+            fr, fp = self.drag_tilt_rad  # (the flow hold adds the feed-forward to its trim)
+            self.flow_integral = [min(max((fp - lateral.trim_pitch_rad) / ki, -cap), cap),
+                                  min(max((fr - lateral.trim_roll_rad) / ki, -cap), cap)]  # fmt: skip
         return (min(max(float(lateral.roll_rad), -lim), lim), min(max(float(lateral.pitch_rad), -lim), lim))
 
     def command(self, u_mps2: float, quat, body_rates, ventral_flow=None,
-                lateral: LateralCommand | None = None) -> list[float]:
+                lateral: LateralCommand | None = None, accel=None) -> list[float]:
         """Four rotor thrust commands (N, clipped to [0, thrust_max]); sets ``saturated``.
 
         ``lateral``: guidance's tilt set-points, flown instead of the ventral-flow hold.
+        ``accel``: the IMU's specific force (m/s^2, body axes), read by the drag feed-forward.
         """
         p = self.params
         c = self.config
+        drag_keep = self._drag_keep
+        if drag_keep is not None and accel is not None:
+            sf = self.specific_force_xy
+            sf[0] = drag_keep * sf[0] + (1.0 - drag_keep) * float(accel[0])
+            sf[1] = drag_keep * sf[1] + (1.0 - drag_keep) * float(accel[1])
+            if abs(sf[0]) + abs(sf[1]) >= ACCEL_RESOLUTION_MPS2:
+                self.drag_tilt_rad = drag_tilt((sf[0], sf[1]), quat, p.gravity_mps2)
+            else:
+                self.drag_tilt_rad = (0.0, 0.0)
         roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
         if lateral is None:
             roll_ref, pitch_ref = self.tilt_command(ventral_flow)

@@ -103,7 +103,7 @@ def test_the_settling_hover_finds_the_wind_trim_on_its_own(speed, direction):
     parts = build(cfg, controller=ExternalCommand())  # the settling hover alone: no scheme asked
     scene, ep = parts.scene, parts.episode()
     ep.reset()
-    roll, pitch = scene.inner_loop.trim_rad
+    roll, pitch = scene.inner_loop.wind_tilt_rad  # its trim and the drag feed-forward
     p = scene.vehicle_params
     want = _steady_trim_deg(cfg, p.mass_kg, p.gravity_mps2)
     assert math.degrees(math.hypot(roll, pitch)) == pytest.approx(want, rel=0.15)

@@ -67,10 +67,14 @@ def test_wind_pushes_a_level_hovering_vehicle_downwind_by_the_drag_model():
 
 
 def test_the_lateral_integral_holds_station_in_a_steady_wind():
-    """The default hold settles its own trim in a steady wind (hover gains, then the landing's); P drifts."""
+    """The hold's integral settles its own trim in a steady wind (hover gains, then the landing's); P drifts.
+
+    The drag feed-forward is off: this is the integral alone (with it: test_drag_feedforward.py).
+    """
     wind = {"wind": {"mean_speed_mps": 5.0}, "ground_effect": {"enabled": False}}
-    held = _scene(wind)
-    drifting = _scene(wind | {"vehicle": {"lateral_hold_ki": 0.0, "max_tilt_deg": 10.0}})
+    held = _scene(wind | {"vehicle": {"drag_feedforward": False}})
+    drifting = _scene(wind | {"vehicle": {"lateral_hold_ki": 0.0, "max_tilt_deg": 10.0,
+                                          "drag_feedforward": False}})
     held.inner_loop.set_lateral_gains(preroll.HOVER_KP, preroll.HOVER_KI)
     for k in range(1500):
         if k == 600:  # the settling hover's 6 s, then the landing's own gains, bumplessly

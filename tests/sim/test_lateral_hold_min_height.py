@@ -73,20 +73,22 @@ def test_the_episode_flies_the_scaled_flow_below_the_height_and_the_measured_one
 @pytest.mark.slow
 def test_at_sea_the_held_gain_meets_the_deck_inside_the_tilt_limit_where_the_flow_gain_did_not():
     """Sea state 4, 5 m/s with moderate turbulence, IMU noise, 30 ms rotor lag, camera noise: a tuning
-    draw (sweep seed 77's draw 15 of docs/sweeps/at_sea_target.toml) the rule was chosen on.
+    draw (sweep seed 77's draw 6 of docs/sweeps/at_sea_target.toml) the rule was chosen on, with the
+    drag feed-forward (the default).
 
-    With the flow gain the vehicle met the deck at 23.2 deg (past the soft criterion's 22.5); with the
-    gain held below 0.5 m, at 21.5 deg, soft.
+    With the flow gain the vehicle met the deck at 24.0 deg (past the soft criterion's 22.5); with the
+    gain held below 0.5 m, at 21.9 deg, soft. (Without the feed-forward the rule was chosen on draw 15:
+    23.2 deg against 21.5.)
     """
     from mjland.landing import land
     from mjland.results.metrics.soft import SOFT_TILT_TO_DECK_DEG
 
     world = {
-        "run": {"scheme": "etac", "seed": 273350}, "sensor": {"kind": "vision"}, "sea": {"state": 4},
-        "wind": {"mean_speed_mps": 5.0, "turbulence": "moderate", "direction_deg": 258.22693466981633},
+        "run": {"scheme": "etac", "seed": 949625}, "sensor": {"kind": "vision"}, "sea": {"state": 4},
+        "wind": {"mean_speed_mps": 5.0, "turbulence": "moderate", "direction_deg": 148.80115181304456},
         "motors": {"time_constant_s": 0.03}, "imu": {"enabled": True},
         "camera": {"read_noise_dn": 2.0, "shot_noise_dn": 0.05},
-        "platform": {"seed": 622817, "texture": "dots", "texture_seed": 104240},
+        "platform": {"seed": 564095, "texture": "dots", "texture_seed": 231512},
     }  # fmt: skip
     flow_gain = land(Config().with_overrides(world), out_dir=None, record=False).metrics
     held = land(Config().with_overrides({**world, "vehicle": {"lateral_hold_min_height_m": 0.5}}),

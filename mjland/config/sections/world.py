@@ -123,6 +123,10 @@ class VehicleConfig:
         0.0, Real(0.0, 10.0),
         "below this estimated height the lateral hold acts on v / this height, not v / h (m; 0: off)",
     )
+    # The accelerometer feels a gust before the flow shows the drift it causes (mjland/sim/vehicle.py).
+    drag_feedforward: bool = key(
+        True, Flag(), "add the tilt that balances the drag the accelerometer measures to the lateral hold"
+    )
     # Room for the trim a 10 m/s wind needs.
     max_tilt_deg: float = key(
         30.0, Real(0.0, 45.0, lo_open=True), "the most tilt the lateral hold may ask for (deg)"

@@ -250,7 +250,8 @@ class Scene:
         adr = [int(a) for a in self.model.actuator_actadr[self.ids.rotor_act] if a >= 0]
         act = [float(d.act[a]) for a in adr]  # the rotors' lag states (none without lag)
         loop = self.inner_loop
-        kept = (list(loop.flow_integral), list(loop.motor_model), loop.yaw_ref_rad, loop.k_p, loop.k_i)
+        kept = (list(loop.flow_integral), list(loop.motor_model), loop.yaw_ref_rad, loop.k_p, loop.k_i,
+                list(loop.specific_force_xy), loop.drag_tilt_rad)
         held = [h for h in (getattr(p, "hold", _no_hold)() for p in self.parts) if h is not None]
         self.reset(h0_m, v0_mps)
         d.qpos[q + 3 : q + 7] = quat
@@ -258,7 +259,8 @@ class Scene:
         d.qvel[f + 3 : f + 6] = rates
         for a, v in zip(adr, act, strict=True):
             d.act[a] = v
-        loop.flow_integral, loop.motor_model, loop.yaw_ref_rad, loop.k_p, loop.k_i = kept
+        (loop.flow_integral, loop.motor_model, loop.yaw_ref_rad, loop.k_p, loop.k_i,
+         loop.specific_force_xy, loop.drag_tilt_rad) = kept
         for put_back in held:
             put_back()
         self.forward()
@@ -308,7 +310,7 @@ class Scene:
             return
         d = self.data
         imu = self.imu  # the attitude and gyro as the vehicle's IMU reports them (plain floats)
-        thrusts = self.inner_loop.command(float(u_mps2), imu.quat, imu.gyro, ventral_flow, lateral)
+        thrusts = self.inner_loop.command(float(u_mps2), imu.quat, imu.gyro, ventral_flow, lateral, imu.accel)
         self.truth.commands = thrusts
         ctrl = self._ctrl  # one scalar write each: no list-to-array conversion
         r0, r1, r2, r3 = self._rotor_act
