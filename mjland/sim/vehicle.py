@@ -100,20 +100,22 @@ DRAG_FILTER_S = 0.05
 ACCEL_RESOLUTION_MPS2 = 6.1e-5 * 9.80665
 
 
-def drag_tilt(specific_force_xy: tuple[float, float], quat, gravity_mps2: float) -> tuple[float, float]:
+def drag_tilt(specific_force_xy: tuple[float, float], quat, gravity_mps2: float,
+              yaw_rad: float | None = None) -> tuple[float, float]:
     """(roll, pitch) in rad that balance the body-plane specific force ``(f_x, f_y)`` (m/s^2).
 
     The thrust acts along body z, so ``(f_x, f_y)`` is the air's force on the body over its mass;
     rotated to the heading frame by ``quat`` (w, x, y, z; the attitude estimate) it is the drag
     ``D / m`` that a tilt ``tan(pitch) = -D_x / (m g)``, ``tan(roll) = D_y cos(pitch) / (m g)``
     cancels (the ZYX angles the inner loop flies: pitch tilts the thrust towards +x, roll towards -y).
+    ``yaw_rad``: the quaternion's ZYX yaw where the caller has it already (``quat_to_rpy``).
     """
     w, x, y, z = (float(v) for v in quat)
     fx, fy = float(specific_force_xy[0]), float(specific_force_xy[1])
     # Body x and y axes in world coordinates (the rotation's first two columns).
     dx = fx * (1.0 - 2.0 * (y * y + z * z)) + fy * 2.0 * (x * y - z * w)
     dy = fx * 2.0 * (x * y + z * w) + fy * (1.0 - 2.0 * (x * x + z * z))
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    yaw = quat_to_rpy(w, x, y, z)[2] if yaw_rad is None else yaw_rad
     c, s = math.cos(yaw), math.sin(yaw)
     hx, hy = c * dx + s * dy, -s * dx + c * dy
     pitch = math.atan(-hx / gravity_mps2)
@@ -238,16 +240,16 @@ class InnerLoop:
         """
         p = self.params
         c = self.config
+        roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
         drag_keep = self._drag_keep
         if drag_keep is not None and accel is not None:
             sf = self.specific_force_xy
             sf[0] = drag_keep * sf[0] + (1.0 - drag_keep) * float(accel[0])
             sf[1] = drag_keep * sf[1] + (1.0 - drag_keep) * float(accel[1])
             if abs(sf[0]) + abs(sf[1]) >= ACCEL_RESOLUTION_MPS2:
-                self.drag_tilt_rad = drag_tilt((sf[0], sf[1]), quat, p.gravity_mps2)
+                self.drag_tilt_rad = drag_tilt((sf[0], sf[1]), quat, p.gravity_mps2, yaw)
             else:
                 self.drag_tilt_rad = (0.0, 0.0)
-        roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
         if lateral is None:
             roll_ref, pitch_ref = self.tilt_command(ventral_flow)
         else:
