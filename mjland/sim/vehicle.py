@@ -193,6 +193,11 @@ class InnerLoop:
         (r, p), (fr, fp), lim = self.trim_rad, self.drag_tilt_rad, self._max_tilt_rad
         return min(max(r + fr, -lim), lim), min(max(p + fp, -lim), lim)
 
+    def _bounded_integral(self, value: float, feedforward_rad: float) -> float:
+        """The flow integral clipped so its trim and the feed-forward stay within the tilt limit together."""
+        lim, ki = self._max_tilt_rad, self.k_i
+        return min(max(value, (feedforward_rad - lim) / ki), (feedforward_rad + lim) / ki)
+
     def tilt_command(self, ventral_flow) -> tuple[float, float]:
         """Desired (roll, pitch) in rad from the ventral flow; the held trim when None, level when off.
 
@@ -207,10 +212,10 @@ class InnerLoop:
         fu, fv = float(ventral_flow[0]), float(ventral_flow[1])
         ki = self.k_i
         fr, fp = self.drag_tilt_rad
-        if ki > 0.0:  # the integral, bounded so its share and the feed-forward's stay within the limit
+        if ki > 0.0:
             i = self.flow_integral
-            i[0] = min(max(i[0] + fu * self.dt_s, (fp - lim) / ki), (fp + lim) / ki)
-            i[1] = min(max(i[1] + fv * self.dt_s, (fr - lim) / ki), (fr + lim) / ki)
+            i[0] = self._bounded_integral(i[0] + fu * self.dt_s, fp)
+            i[1] = self._bounded_integral(i[1] + fv * self.dt_s, fr)
             pitch = min(max(fp - k * fu - ki * i[0], -lim), lim)
             roll = min(max(fr - k * fv - ki * i[1], -lim), lim)
             return roll, pitch
@@ -225,10 +230,9 @@ class InnerLoop:
         lim = self._max_tilt_rad
         ki = self.k_i
         if ki > 0.0:  # the flow hold's trim -ki int f is the guidance's: a lost pad resumes from it
-            cap = lim / ki
             fr, fp = self.drag_tilt_rad  # (the flow hold adds the feed-forward to its trim)
-            self.flow_integral = [min(max((fp - lateral.trim_pitch_rad) / ki, -cap), cap),
-                                  min(max((fr - lateral.trim_roll_rad) / ki, -cap), cap)]  # fmt: skip
+            self.flow_integral = [self._bounded_integral((fp - lateral.trim_pitch_rad) / ki, fp),
+                                  self._bounded_integral((fr - lateral.trim_roll_rad) / ki, fr)]  # fmt: skip
         return (min(max(float(lateral.roll_rad), -lim), lim), min(max(float(lateral.pitch_rad), -lim), lim))
 
     def command(self, u_mps2: float, quat, body_rates, ventral_flow=None,

@@ -106,12 +106,12 @@ def test_a_turbulent_but_consistent_estimate_is_not_marked(seed):
     assert np.sqrt(np.mean((r[settled, 2] - r[settled, 3]) ** 2)) < 0.05
 
 
-def test_the_gate_is_off_by_default_and_follows_the_name():
-    assert not InertialFlow().consistency_gate
+def test_the_gate_is_on_in_the_default_configuration_and_follows_the_name():
+    assert not InertialFlow().consistency_gate  # the numerics' own default: no policy
     assert flow_source("inertial", consistency_gate=True).consistency_gate
     intr = Intrinsics.from_fovy(60.0, 160, 120)
     assert VisionEstimator.named(intr, np.eye(3), consistency_gate=True).flow.consistency_gate
-    assert not Config().sensor.vision.consistency_gate
+    assert Config().sensor.vision.consistency_gate
 
 
 def _land_on_a_corrupted_track(monkeypatch, gate):

@@ -136,3 +136,21 @@ def test_a_flow_hold_resuming_from_guidance_flies_the_guidance_trim_feed_forward
     loop.hold_tilt(LateralCommand(0.1, -0.3, trim_roll_rad=0.08, trim_pitch_rad=-0.25))
     assert loop.wind_tilt_rad == pytest.approx((0.08, -0.25), abs=FORMULA)
     assert loop.tilt_command((0.0, 0.0)) == pytest.approx((0.08, -0.25), abs=FORMULA)  # bumpless
+
+
+def test_the_hand_back_is_bumpless_when_guidance_trim_and_feed_forward_lean_opposite_ways():
+    """Trim and feed-forward 0.6 rad apart (more than the 30 deg limit): the integral's one bound
+    keeps the guidance trim, where a bound of the limit alone on the integral would not.
+    """
+    from mjland.types import LateralCommand
+
+    s = Scene(Config())
+    s.reset(3.0, 0.0)
+    loop = s.inner_loop
+    lim = math.radians(30.0)
+    loop.drag_tilt_rad = (-0.30, 0.40)
+    loop.hold_tilt(LateralCommand(0.0, 0.0, trim_roll_rad=0.25, trim_pitch_rad=-0.20))
+    assert loop.tilt_command((0.0, 0.0)) == pytest.approx((0.25, -0.20), abs=FORMULA)
+    # A guidance trim past the limit is flown at the limit.
+    loop.hold_tilt(LateralCommand(0.0, 0.0, trim_roll_rad=0.0, trim_pitch_rad=-0.9))
+    assert loop.tilt_command((0.0, 0.0))[1] == pytest.approx(-lim, abs=FORMULA)

@@ -33,11 +33,11 @@ class VisionConfig:
         "gravity", Choice(DECK_NORMALS),
         "the deck normal: gravity (world down, a deck that only heaves) or homography (a rolling deck)",
     )  # fmt: skip
-    # The inertial filter's consistency check (docs/guidance.md): off, it only marks the estimate;
-    # off by default, since on the at-sea target's draws reporting the marked estimates invalid
-    # cost more landings than it saved.
+    # The inertial filter's consistency check (docs/guidance.md): off, it only marks the estimate.
+    # On by default since the drag feed-forward: at sea it no longer costs landings and it turns
+    # an estimate sliding across the deck into a failsafe climb instead of an impact.
     consistency_gate: bool = key(
-        False, Flag(),
+        True, Flag(),
         "an inertial-filter estimate the accelerometer contradicts is reported invalid (the failsafe acts)",
     )  # fmt: skip
     # A filter sure of a flow the frames keep contradicting gates them all out and coasts (docs/vision.md).
