@@ -13,6 +13,7 @@ from purity import heavy_imports
 from mjland.campaigns.sweep.matrix import why_not_soft
 from mjland.config import Config, ConfigError
 from mjland.control import preroll
+from mjland.results.metrics import BESIDE_DECK_M
 from mjland.landing import land
 from mjland.sim.at_sea.wind import QUADROTOR_DRAG
 from mjland.sim.scene import Scene
@@ -209,3 +210,21 @@ def test_every_committed_vision_campaign_draws_its_texture():
             vision.append(f.name)
             assert "texture" in spec.vary and "texture_seed" in spec.vary, f.name
     assert len(vision) >= 8
+
+
+def test_a_vehicle_blown_off_the_deck_is_counted_off_the_deck_not_as_a_timeout():
+    """No lateral hold in an 8 m/s wind: it drifts past the deck's edge and descends beside it."""
+    over = {"wind": {"mean_speed_mps": 8.0}, "vehicle": {"lateral_hold": False},
+            "run": {"seed": 3, "max_time_s": 20.0}}  # fmt: skip
+    m = land(Config().with_overrides(over), record=False).metrics
+    assert m["outcome"] == "timeout" and m["touchdown_speed_mps"] is None, m
+    assert m["lowest_gear_clearance_m"] < -BESIDE_DECK_M  # measured: -0.086 m
+    assert why_not_soft(m) == "off the deck"
+    # A landing on the deck ends at its first contact, the feet at the surface (measured: +3e-5 m).
+    on = land(Config(), record=False).metrics
+    assert abs(on["lowest_gear_clearance_m"]) < 0.005
+    # A row written before the key keeps its reason; one that stayed above the deck is a timeout.
+    assert why_not_soft({"outcome": "timeout"}) == "timeout"
+    assert why_not_soft({"outcome": "timeout", "lowest_gear_clearance_m": 0.3}) == "timeout"
+    assert why_not_soft({"outcome": "fault", "fault_reason": "sensor lost",
+                         "lowest_gear_clearance_m": -1.0}) == "off the deck"  # fmt: skip

@@ -23,7 +23,7 @@ import numpy as np
 
 from mjland.campaigns.sweep.losses import CRASH_SPEED_MPS
 from mjland.campaigns.sweep.summary import number, wilson_interval
-from mjland.results.metrics import SOFT_OFFSET_M, SOFT_TILT_TO_DECK_DEG, SOFT_TOUCHDOWN_MPS, is_soft
+from mjland.results.metrics import BESIDE_DECK_M, SOFT_OFFSET_M, SOFT_TILT_TO_DECK_DEG, SOFT_TOUCHDOWN_MPS, is_soft
 from mjland.results.rundir import write_atomic
 from mjland.types import Outcome
 
@@ -37,6 +37,9 @@ def why_not_soft(row: dict) -> str:
     if outcome == Outcome.TOUCHDOWN and speed is not None and speed > SOFT_TOUCHDOWN_MPS:
         return "hard"
     if outcome != Outcome.TOUCHDOWN:
+        lowest = number(row.get("lowest_gear_clearance_m"))
+        if lowest is not None and lowest < -BESIDE_DECK_M:
+            return "off the deck"  # (whatever then ended it: the deck was left)
         return "sensor lost" if row.get("fault_reason") == "sensor lost" else outcome
     if row.get("rebounded"):
         return "rebound"

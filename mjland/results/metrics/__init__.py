@@ -25,7 +25,9 @@ Definitions (docs/outputs.md, "metrics.json"):
   and ``rebound_m`` how far it rose above the terminal clearance; ``rebounded`` flags a rebound
   above ``REBOUND_LIMIT_M``. ``soft``: a touchdown at <= ``SOFT_TOUCHDOWN_MPS`` with no rebound,
   within ``SOFT_OFFSET_M`` of the deck's centre, tilted at most ``SOFT_TILT_TO_DECK_DEG`` from
-  the deck's normal and not tipping over on it.
+  the deck's normal and not tipping over on it. ``lowest_gear_clearance_m``: the gear's lowest
+  point over the run from the deck's surface plane; more than ``BESIDE_DECK_M`` below it, the
+  vehicle flew off the deck and down beside it (a sweep's failure reason "off the deck").
 - Relative to the deck (``DECK_CONTACT_KEYS``, from the Scene at first foot-deck contact;
   docs/at_sea.md): ``touchdown_speed_mps`` is the closing speed along the deck's normal (the
   vertical one on the default flat deck, where every figure equals what it was before);
@@ -45,6 +47,7 @@ from mjland.results.metrics.record import (
     Window,
 )
 from mjland.results.metrics.soft import (
+    BESIDE_DECK_M,
     REBOUND_LIMIT_M,
     SOFT_OFFSET_M,
     SOFT_TILT_TO_DECK_DEG,
@@ -54,6 +57,7 @@ from mjland.results.metrics.soft import (
 )
 
 __all__ = [
+    "BESIDE_DECK_M",
     "DECK_CONTACT_KEYS",
     "METRIC_KEYS",
     "OUTCOMES",

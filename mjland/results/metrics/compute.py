@@ -187,6 +187,7 @@ def compute_metrics(
         to_touchdown=whole,
         terminal_height_m=float(traj["h_m"][k_term]) if k_term is not None else None,
         heave_tracking_error_max_m=float(np.max(np.abs(traj["heave_tracking_error_m"]))) if n else None,
+        lowest_gear_clearance_m=float(np.min(clearance)) if n else None,
         **deck,
         soft=soft,
         extra=extra,

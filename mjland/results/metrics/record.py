@@ -175,6 +175,9 @@ class Metrics(Mapping[str, Any]):
     to_touchdown: Window
     terminal_height_m: float | None
     heave_tracking_error_max_m: float | None
+    # The gear's lowest point over the run below (negative) or above the deck's surface plane:
+    # more than BESIDE_DECK_M below it, the vehicle flew off the deck and down beside it.
+    lowest_gear_clearance_m: float | None = None
     touchdown_normal_speed_mps: float | None = None
     touchdown_vertical_speed_mps: float | None = None
     touchdown_lateral_speed_mps: float | None = None

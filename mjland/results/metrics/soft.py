@@ -18,6 +18,9 @@ REBOUND_LIMIT_M = 0.1
 #: static tip-over angle of its gear (45 deg: feet 0.1 m from the centre of mass, 0.1 m below it).
 SOFT_OFFSET_M = 8.0
 SOFT_TILT_TO_DECK_DEG = 22.5
+#: A gear this far below the deck's surface plane is beside the deck, not on it (the run ends
+#: at the first foot-deck contact, the feet in the surface by a millimetre or so): off the deck.
+BESIDE_DECK_M = 0.02
 
 
 def landing_outcome(outcome: str, touchdown_speed_mps: float | None, crash_speed_mps: float) -> Outcome:
@@ -51,5 +54,5 @@ def is_soft(metrics: Mapping) -> bool:
     )
 
 
-__all__ = ["REBOUND_LIMIT_M", "SOFT_OFFSET_M", "SOFT_TILT_TO_DECK_DEG", "SOFT_TOUCHDOWN_MPS", "is_soft",
+__all__ = ["BESIDE_DECK_M", "REBOUND_LIMIT_M", "SOFT_OFFSET_M", "SOFT_TILT_TO_DECK_DEG", "SOFT_TOUCHDOWN_MPS", "is_soft",
            "landing_outcome"]
