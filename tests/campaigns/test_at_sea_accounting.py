@@ -13,8 +13,8 @@ from purity import heavy_imports
 from mjland.campaigns.sweep.matrix import why_not_soft
 from mjland.config import Config, ConfigError
 from mjland.control import preroll
-from mjland.results.metrics import BESIDE_DECK_M
 from mjland.landing import land
+from mjland.results.metrics import BESIDE_DECK_M
 from mjland.sim.at_sea.wind import QUADROTOR_DRAG
 from mjland.sim.scene import Scene
 

@@ -23,7 +23,13 @@ import numpy as np
 
 from mjland.campaigns.sweep.losses import CRASH_SPEED_MPS
 from mjland.campaigns.sweep.summary import number, wilson_interval
-from mjland.results.metrics import BESIDE_DECK_M, SOFT_OFFSET_M, SOFT_TILT_TO_DECK_DEG, SOFT_TOUCHDOWN_MPS, is_soft
+from mjland.results.metrics import (
+    BESIDE_DECK_M,
+    SOFT_OFFSET_M,
+    SOFT_TILT_TO_DECK_DEG,
+    SOFT_TOUCHDOWN_MPS,
+    is_soft,
+)
 from mjland.results.rundir import write_atomic
 from mjland.types import Outcome
 

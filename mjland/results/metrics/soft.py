@@ -54,5 +54,5 @@ def is_soft(metrics: Mapping) -> bool:
     )
 
 
-__all__ = ["BESIDE_DECK_M", "REBOUND_LIMIT_M", "SOFT_OFFSET_M", "SOFT_TILT_TO_DECK_DEG", "SOFT_TOUCHDOWN_MPS", "is_soft",
-           "landing_outcome"]
+__all__ = ["BESIDE_DECK_M", "REBOUND_LIMIT_M", "SOFT_OFFSET_M", "SOFT_TILT_TO_DECK_DEG", "SOFT_TOUCHDOWN_MPS",
+           "is_soft", "landing_outcome"]
