@@ -12,8 +12,11 @@ DRAW = {"sensor": {"kind": "vision"}, "run": {"seed": 914489, "scheme": "ttac"},
         "wind": {"direction_deg": 13.2506174947068}}  # fmt: skip
 
 
-def _fly(release_after):
-    vision = {"flow_release_after": release_after}  # sensor.vision.flow_release_after
+def _fly(release_after, gate=False):
+    """The draw with the release after ``release_after`` frames (0: never); the gate off unless asked:
+    the release is the subject, and the gate's invalid frames are not the gated-out ones counted.
+    """
+    vision = {"flow_release_after": release_after, "consistency_gate": gate}
     cfg = Config().with_overrides({**DRAW, "sensor": {"kind": "vision", "vision": vision}})
     parts = build(cfg)
     try:
@@ -34,3 +37,13 @@ def test_released_the_flow_follows_the_frames_and_the_landing_is_soft():
     assert gated_carried > 200  # the failure: the frames gated out, the estimate coasting
     assert released["outcome"] == "touchdown" and released["soft"], released["outcome"]
     assert gated_released < gated_carried / 2
+
+
+@pytest.mark.slow
+def test_with_the_default_gate_the_same_draw_ends_sensor_lost_not_in_a_crash():
+    """The consistency gate (on by default) reports the coasting estimate invalid: the failsafe
+    climbs, and the run ends "sensor lost" with no impact (measured: 85 frames gated out).
+    """
+    gated, _ = _fly(0, gate=True)
+    assert gated["outcome"] == "fault" and gated["fault_reason"] == "sensor lost", gated["outcome"]
+    assert gated["touchdown_speed_mps"] is None and gated["failsafe_engagements"] >= 1

@@ -177,7 +177,7 @@ class Metrics(Mapping[str, Any]):
     heave_tracking_error_max_m: float | None
     # The gear's lowest point over the run below (negative) or above the deck's surface plane:
     # more than BESIDE_DECK_M below it, the vehicle flew off the deck and down beside it.
-    lowest_gear_clearance_m: float | None = None
+    lowest_gear_clearance_m: float | None = _json("omit_none", default=None)  # (absent from older files)
     touchdown_normal_speed_mps: float | None = None
     touchdown_vertical_speed_mps: float | None = None
     touchdown_lateral_speed_mps: float | None = None
