@@ -98,7 +98,8 @@ def test_an_old_override_wins_over_the_new_base_key():
 
 
 def _committed_configs():
-    return [ROOT / "runs" / "example" / "config.toml"]
+    # runs/example's config.toml as written before the keys moved (commit 79330fc): an old file.
+    return [ROOT / "tests" / "config" / "fixtures" / "old_flat_keys_config.toml"]
 
 
 @pytest.mark.parametrize("path", _committed_configs(), ids=lambda p: str(p.relative_to(ROOT)))
