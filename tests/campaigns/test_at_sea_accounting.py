@@ -55,8 +55,14 @@ def test_a_loss_in_the_air_still_ends_sensor_lost_with_no_touchdown_figures():
     assert why_not_soft(m) == "sensor lost"
 
 
-def test_a_touchdown_with_the_controller_flying_says_so():
-    m = land(Config(), record=False).metrics
+@pytest.fixture(scope="module")
+def default_landing():
+    """The default (synthetic, calm) landing's metrics, flown once for the tests that read them."""
+    return land(Config(), record=False).metrics
+
+
+def test_a_touchdown_with_the_controller_flying_says_so(default_landing):
+    m = default_landing
     assert m["outcome"] == "touchdown" and m["failsafe_engaged_at_touchdown"] is False
     assert m["sensor_gap_at_touchdown_s"] == 0.0
 
@@ -212,7 +218,7 @@ def test_every_committed_vision_campaign_draws_its_texture():
     assert len(vision) >= 8
 
 
-def test_a_vehicle_blown_off_the_deck_is_counted_off_the_deck_not_as_a_timeout():
+def test_a_vehicle_blown_off_the_deck_is_counted_off_the_deck_not_as_a_timeout(default_landing):
     """No lateral hold in an 8 m/s wind: it drifts past the deck's edge and descends beside it."""
     over = {"wind": {"mean_speed_mps": 8.0}, "vehicle": {"lateral_hold": False},
             "run": {"seed": 3, "max_time_s": 20.0}}  # fmt: skip
@@ -221,8 +227,7 @@ def test_a_vehicle_blown_off_the_deck_is_counted_off_the_deck_not_as_a_timeout()
     assert m["lowest_gear_clearance_m"] < -BESIDE_DECK_M  # measured: -0.086 m
     assert why_not_soft(m) == "off the deck"
     # A landing on the deck ends at its first contact, the feet at the surface (measured: +3e-5 m).
-    on = land(Config(), record=False).metrics
-    assert abs(on["lowest_gear_clearance_m"]) < 0.005
+    assert abs(default_landing["lowest_gear_clearance_m"]) < 0.005
     # A row written before the key keeps its reason; one that stayed above the deck is a timeout.
     assert why_not_soft({"outcome": "timeout"}) == "timeout"
     assert why_not_soft({"outcome": "timeout", "lowest_gear_clearance_m": 0.3}) == "timeout"

@@ -139,7 +139,7 @@ def test_a_flow_hold_resuming_from_guidance_flies_the_guidance_trim_feed_forward
 
 
 def test_the_hand_back_is_bumpless_when_guidance_trim_and_feed_forward_lean_opposite_ways():
-    """Trim and feed-forward 0.6 rad apart (more than the 30 deg limit): the integral's one bound
+    """Trim and feed-forward 0.6 rad apart (more than the default 30 deg limit): the integral's one bound
     keeps the guidance trim, where a bound of the limit alone on the integral would not.
     """
     from mjland.types import LateralCommand
@@ -147,7 +147,7 @@ def test_the_hand_back_is_bumpless_when_guidance_trim_and_feed_forward_lean_oppo
     s = Scene(Config())
     s.reset(3.0, 0.0)
     loop = s.inner_loop
-    lim = math.radians(30.0)
+    lim = math.radians(Config().vehicle.max_tilt_deg)
     loop.drag_tilt_rad = (-0.30, 0.40)
     loop.hold_tilt(LateralCommand(0.0, 0.0, trim_roll_rad=0.25, trim_pitch_rad=-0.20))
     assert loop.tilt_command((0.0, 0.0)) == pytest.approx((0.25, -0.20), abs=FORMULA)
