@@ -17,8 +17,8 @@ zeta(height). So
 like the motor) and the force MuJoCo applies is zeta x ctrl (the yaw reaction
 torque scales alike). The deck's part moves the deck servo's set-point
 along the heave profile (second-order hold within the period, with a
-``m a + kv v`` force feedforward); the Scene records the first foot-deck contact and
-the relative vertical speed at that substep.
+``m a + kv v`` force feedforward); the Scene's ``RunEnding`` records the first foot-deck
+contact and the deck-relative figures at that substep.
 
 Each piece of the world beside the bare vehicle and deck (the deck's motion, ground
 effect, wind, rotor lag, a varied vehicle, the IMU, a user's own) is a world part
@@ -27,7 +27,8 @@ The named getters of the truth (height, flow, deck, attitude, thrusts, ...) are 
 reader object ``Scene.truth`` (``mjland.sim.truth``), offered as the Scene's own too;
 loading the MJCF file in ``mjland.sim.model_file``.
 
-Modules: ``physics`` (Scene: reset, the control step, the substep hooks, the end checks),
+Modules: ``physics`` (Scene: reset, the control step, the substep hooks), ``ending`` (how the
+run ends: the first foot-deck contact and its figures, a tip-over, a physics fault),
 ``model_parts`` (what it reads from the model: named parts, rotor geometry, vehicle numbers).
 """
 

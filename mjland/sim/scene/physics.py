@@ -13,17 +13,15 @@ import numpy as np
 from mjland.config import Config, resolve_path
 from mjland.errors import InputError
 from mjland.interfaces import SceneLayout
-from mjland.sim.deck_contact import deck_contact
 from mjland.sim.deck_marking import marking_layout
 from mjland.sim.deck_texture import deck_texture_for, pad_texture_for
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
+from mjland.sim.scene.ending import RunEnding
 from mjland.sim.scene.model_parts import ModelParts
 from mjland.sim.truth import CAMERA_NAME
 from mjland.sim.vehicle import InnerLoop
 from mjland.sim.world import World, check_part, hooks, world_for
 from mjland.types import LateralCommand
-
-_dot = np.dot
 
 
 def _truth(name: str) -> Any:
@@ -86,14 +84,14 @@ class Scene:
         self.vehicle_params = ids.vehicle_params(m)  # nominal: what the inner loop knows
         self.inner_loop = InnerLoop(self.vehicle_params, config.vehicle, config.scene.control_dt_s,
                                     rotors_tau_s=config.motors.time_constant_s)
-        self._tipover_cos = math.cos(math.radians(config.vehicle.tipover_deg))
         for part in self.parts:
             part.bind(self)
         self.truth = self.deck.truth_class(self)
+        self.ending = RunEnding(m, d, ids, self.truth, config.vehicle.tipover_deg)
         # Per-hook lists of bound methods, built once: a part costs nothing at a hook it leaves alone.
         self._reset_hooks = hooks(self.parts, "reset")
         self._substep_hooks: list[Callable[[Any, Any], None]] = [
-            *hooks(world.parts, "substep"), self._watch_contact, *hooks(user, "substep")
+            *hooks(world.parts, "substep"), self.ending.watch_contact, *hooks(user, "substep")
         ]
         self._control_hooks = hooks(self.parts, "control_step")
         self._substep = _chain(self._substep_hooks)
@@ -101,17 +99,6 @@ class Scene:
         self._ctrl = d.ctrl
         self._rotor_ctrl = ids.rotor_ctrl
         self._rotor_act = tuple(ids.rotor_act)
-        # Live views of MuJoCo's bad-qpos/qvel/qacc warning counters (MuJoCo resets the
-        # state itself on these, so a finite state alone would hide the fault).
-        self._bad_warnings = [d.warning[i] for i in ids.warn_bad]
-        self._qpos, self._qvel = d.qpos, d.qvel
-        f = ids.free_qpos
-        self._quat_view = d.qpos[f + 3 : f + 7]
-        self._deck_xpos = d.site_xpos[ids.deck_site]
-        self._quad_xpos = d.xpos[ids.quad]
-        self._quad_xmat = d.xmat[ids.quad]
-        self._contact: dict | None = None
-        self._touchdown_time_s: float | None = None
         self._closed = False
         self.reset(3.0, 0.0)
 
@@ -222,12 +209,7 @@ class Scene:
         d.qvel[self.ids.free_dof + 2] = vp + v0
         self.truth.commands = [self.inner_loop.hover_thrust_n] * 4
         self.inner_loop.reset()
-        self._touchdown_time_s = None
-        self._touchdown_speed: float | None = None
-        self._outcome: str | None = None
-        self._fault_reason: str | None = None
-        self._bad0 = sum(w.number for w in self._bad_warnings)
-        self._contact = None
+        self.ending.reset()
         self.forward()
         self.imu.sample()
 
@@ -304,9 +286,7 @@ class Scene:
                 "mujoco.set_mjcb_control(None)."
             )
         if not math.isfinite(u_mps2):
-            if self._outcome is None:
-                self._outcome = "fault"
-                self._fault_reason = f"non-finite command u = {u_mps2!r}"
+            self.ending.fault(f"non-finite command u = {u_mps2!r}")
             return
         d = self.data
         imu = self.imu  # the attitude and gyro as the vehicle's IMU reports them (plain floats)
@@ -332,23 +312,7 @@ class Scene:
         self.truth.moved()
         for hook in self._control_hooks:  # the deck's next reference, the IMU's sample
             hook(m, d)
-        if self._outcome is None:
-            self._outcome = self._check_end()
-
-    def _watch_contact(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        """The substep's first foot-deck contact: the touchdown's time and figures."""
-        if d.ncon and self._touchdown_time_s is None:
-            self._detect_touchdown(d)
-
-    def _detect_touchdown(self, d: mujoco.MjData) -> None:
-        feet = self.ids.feet_set
-        deck = self.ids.deck_geom
-        for g1, g2 in d.contact.geom[: d.ncon]:
-            if (g1 == deck and g2 in feet) or (g2 == deck and g1 in feet):
-                self._touchdown_time_s = float(d.time)
-                self._contact = self._deck_contact(d)
-                self._touchdown_speed = self._contact["touchdown_normal_speed_mps"]
-                return
+        self.ending.check()
 
     # ---- the run, as the vehicle and the episode see it ---------------------------
     @property
@@ -377,54 +341,28 @@ class Scene:
     @property
     def deck_contact(self) -> dict | None:
         """The deck-relative touchdown figures at first foot-deck contact (None before it)."""
-        return None if self._contact is None else dict(self._contact)
+        c = self.ending.contact
+        return None if c is None else dict(c)
 
     @property
     def outcome(self) -> str | None:
         """None while flying; "touchdown", "tipover" or "fault" once the run has ended."""
-        return self._outcome
+        return self.ending.outcome
 
     @property
     def fault_reason(self) -> str | None:
         """Why the run ended with "fault" (None otherwise)."""
-        return self._fault_reason
+        return self.ending.fault_reason
 
     @property
     def touchdown_speed_mps(self) -> float | None:
         """Vertical speed relative to the deck at first foot-deck contact (m/s, positive = closing)."""
-        return self._touchdown_speed
+        return self.ending.touchdown_speed_mps
 
     @property
     def touchdown_time_s(self) -> float | None:
         """Simulated time of the first foot-deck contact (s)."""
-        return self._touchdown_time_s
-
-    def _deck_contact(self, d: mujoco.MjData) -> dict:
-        """The touchdown figures relative to the deck (``mjland.sim.deck_contact``) at this substep."""
-        q = self._quad_xpos.tolist()
-        f = self.ids.free_dof
-        return deck_contact(
-            q, d.qvel[f : f + 3].tolist(), self._quad_xmat.tolist(), self._deck_xpos.tolist(),
-            float(d.qvel[self.ids.heave_dof]), float(-self.model.opt.gravity[2]), self.ids.tip,
-            self.truth.tilted_deck(q),
-        )
-
-    def _check_end(self) -> str | None:
-        q = self._qpos
-        v = self._qvel
-        bad = self._bad_warnings
-        if (
-            not math.isfinite(_dot(q, q) + _dot(v, v))  # np.dot: matmul's dispatch costs more
-            or bad[0].number + bad[1].number + bad[2].number > self._bad0
-        ):
-            self._fault_reason = "non-finite or unstable physics state (MuJoCo reset it)"
-            return "fault"
-        if self._touchdown_time_s is not None:
-            return "touchdown"
-        _, x, y, _ = self._quat_view.tolist()
-        if 1.0 - 2.0 * (x * x + y * y) < self._tipover_cos:
-            return "tipover"
-        return None
+        return self.ending.touchdown_time_s
 
     # ---- the truth, read through ``Scene.truth`` (mjland.sim.truth.SceneTruth) ------
     time_s = _truth("time_s")
