@@ -122,6 +122,23 @@ def test_pitch_rotation_flow_is_derotated_by_the_gyro():
     assert abs(derot.divergence) < 0.01
 
 
+def test_a_fast_drift_over_a_tilted_plane_keeps_its_track():
+    # 1 m/s at 0.6 m over a plane 20 deg off the optical axis: the keyframe's tracks shear
+    # by more than the similarity's RANSAC threshold within its life, as a rolled deck does.
+    view = PlaneView(TEXTURE, 0.004, K)
+    tilt = np.array([math.radians(20.0), 0.0, 0.0])
+    normal = view.camera_rotation(tilt) @ np.array([0.0, 0.0, -1.0])
+    est = KeyframeFlow(K)
+    h, v, dt = 0.6, 1.0, 0.01
+    ms = [est.update(view.render(np.array([v * k * dt, 0.0, h]), tilt), dt, np.zeros(3), normal)
+          for k in range(80)]
+    bad = [m.reason for m in ms[1:] if not m.valid]
+    assert not bad, bad[:3]
+    vx = np.array([m.ventral_x for m in ms[45:]])
+    # Across the drift the tilted plane's height is the camera's: v / h within 1 %.
+    assert np.mean(vx) == pytest.approx(v / h, rel=0.01)
+
+
 def _descent(method="lk_keyframe", n_frames=140, vxy=(0.2, -0.1), h0=2.0, x=-0.3, params=None):
     view = PlaneView(TEXTURE, 0.004, K)
     est = KeyframeFlow(K, method, params)

@@ -310,10 +310,17 @@ class KeyframeFlow:
             key_px.astype(np.float32), derot_px.astype(np.float32),
             method=cv2.RANSAC, ransacReprojThreshold=p.ransac_px, maxIters=200, confidence=0.99,
         )
-        if found is None:
-            return None, "robust similarity fit failed"
-        mask: np.ndarray = np.asarray(found).reshape(-1).astype(bool)
-        if mask.sum() < p.min_inliers or mask.mean() < p.min_inlier_fraction:
+        mask = np.zeros(len(key_px), bool) if found is None else np.asarray(found).reshape(-1).astype(bool)
+        if not self._consensus(mask):
+            # A plane's motion is a homography: a tilted deck under a large drift bends the
+            # similarity's straight lines by more than the RANSAC threshold (docs/vision.md).
+            _, found = cv2.findHomography(
+                key_px.astype(np.float32), derot_px.astype(np.float32),
+                cv2.RANSAC, p.ransac_px, maxIters=200, confidence=0.99,
+            )
+            if found is not None:
+                mask = np.asarray(found).reshape(-1).astype(bool)
+        if not self._consensus(mask):
             return None, f"tracks do not fit one motion ({int(mask.sum())}/{len(mask)} inliers)"
         fit_rot = (self._last_gyro is None) if p.fit_rotation is None else p.fit_rotation
         fit = fit_plane_motion(
@@ -332,6 +339,10 @@ class KeyframeFlow:
             r2 = rays2[full] @ fit.rotation if fit_rot else rays2[full]
             tr.normal_fit = self._normal_fit(rays1[full], r2, tr.normal, fit.w)
         return fit, ""
+
+    def _consensus(self, mask: np.ndarray) -> bool:
+        p = self.params
+        return bool(mask.sum() >= p.min_inliers and mask.mean() >= p.min_inlier_fraction)
 
     def _normal_fit(self, rays1, rays2, normal, w):
         """Alternate the normal's and the motion's least squares twice (w was fitted on the old normal)."""
