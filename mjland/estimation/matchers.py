@@ -12,6 +12,26 @@ class MatchFailedError(Exception):
     """No usable correspondences for this frame; the message says why."""
 
 
+#: The strongest min-eigenvalue corner (``cornerMinEigenVal``, block 5, Sobel 3) that white pixel
+#: noise makes in a 160 x 120 frame, per DN^2 of its variance: 2.5e-5 to 3.8e-5 at 1-4 DN
+#: (tests/estimation/test_feature_tiles.py). A drowned tile's corner must clear it to count as
+#: texture; at the floor a tile keeps only its strongest, so noise adds an outlier, not a frame.
+NOISE_CORNER_PER_DN2 = 3.5e-5
+#: The floor in a noise-free frame (a rendering's dither): about 0.5 DN of noise.
+MIN_CORNER_EIGENVALUE = 1e-5
+_LAPLACE = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
+
+
+def noise_dn(gray: np.ndarray) -> float:
+    """The frame's white-noise std (DN): Immerkaer's Laplacian difference, its median for robustness.
+
+    The kernel cancels smooth texture; for white noise its response has std 6 sigma, and the
+    median of its magnitude is 0.6745 of that. Sparse strong edges (a marking) do not move it.
+    """
+    r = cv2.filter2D(gray.astype(np.float32), -1, _LAPLACE)[1:-1, 1:-1]
+    return float(np.median(np.abs(r))) / (0.6745 * 6.0)
+
+
 def _central_mask(shape: tuple[int, int], margin_px: int) -> np.ndarray:
     mask = np.zeros(shape, dtype=np.uint8)
     h, w = shape
@@ -33,8 +53,10 @@ class LucasKanadeMatcher:
         win_px: int = 13,
         pyr_levels: int = 3,
         min_features: int = 12,
+        tiles: tuple[int, int] = (4, 4),
     ):
         self.max_corners = max_corners
+        self.tiles = tiles
         self.quality_level = quality_level
         self.min_distance_px = min_distance_px
         self.win = (win_px, win_px)
@@ -51,13 +73,53 @@ class LucasKanadeMatcher:
         pts = cv2.goodFeaturesToTrack(
             gray, self.max_corners, self.quality_level, self.min_distance_px, mask=mask, blockSize=5
         )
-        if pts is None or len(pts) < self.min_features:
-            n = 0 if pts is None else len(pts)
-            raise MatchFailedError(f"too few features on the keyframe ({n} < {self.min_features})")
+        pts = self._drowned_tiles(gray, mask, np.zeros((0, 1, 2), np.float32) if pts is None else pts)
+        if len(pts) < self.min_features:
+            raise MatchFailedError(f"too few features on the keyframe ({len(pts)} < {self.min_features})")
         self._key_pts = pts.astype(np.float32)
         self._cur_pts = self._key_pts.copy()
         self._key_img = gray.copy()
         return len(pts)
+
+    def _drowned_tiles(self, gray: np.ndarray, mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        """Add corners in the tiles the frame's quality threshold emptied but that hold texture.
+
+        A strong marking (a pad's black and white squares) sets the threshold, ``quality_level``
+        times the strongest corner, above every corner of a weak deck texture around it: the
+        keyframe's features then sit on the pad alone, a short lever for the scale. A tile whose
+        strongest corner is below that threshold but above the camera noise's (estimated from
+        the frame) gets its own selection, relative to its own strongest, up to its share of
+        ``max_corners``. A frame with no such tile keeps exactly the frame-wide selection.
+        """
+        rows, cols = self.tiles
+        if rows * cols <= 1:
+            return pts
+        eig = cv2.cornerMinEigenVal(gray, 5, 3)
+        eig[mask == 0] = 0.0
+        threshold = self.quality_level * float(eig.max())
+        h, w = gray.shape
+        bounds = [(slice(i * h // rows, (i + 1) * h // rows), slice(j * w // cols, (j + 1) * w // cols))
+                  for i in range(rows) for j in range(cols)]  # fmt: skip
+        drowned = [b for b in bounds if float(eig[b].max()) < threshold]
+        if not drowned:
+            return pts
+        floor = max(NOISE_CORNER_PER_DN2 * noise_dn(gray) ** 2, MIN_CORNER_EIGENVALUE)
+        free = mask.copy()  # not within min_distance of a corner already taken
+        for p in pts.reshape(-1, 2):
+            cv2.circle(free, (int(round(p[0])), int(round(p[1]))), int(self.min_distance_px), 0, -1)
+        share = max(self.max_corners // (rows * cols), 1)
+        found = [pts]
+        for ys, xs in drowned:
+            tile = np.zeros_like(mask)
+            tile[ys, xs] = free[ys, xs]
+            top = float(eig[tile > 0].max()) if tile.any() else 0.0
+            if not top > floor:
+                continue
+            quality = max(self.quality_level, floor / top)
+            more = cv2.goodFeaturesToTrack(gray, share, quality, self.min_distance_px, mask=tile, blockSize=5)
+            if more is not None:
+                found.append(more.astype(np.float32))
+        return np.concatenate(found) if len(found) > 1 else pts
 
     def match(
         self, gray: np.ndarray, predicted: np.ndarray | None = None
