@@ -24,7 +24,7 @@ import sys
 from mjland.config.checks import ConfigError
 
 _VISION = ("width", "height", "frame_divisor", "estimator", "method", "keyframe_max_frames", "slope_window",
-           "slope_order", "deck_normal", "consistency_gate", "flow_release_after",
+           "slope_order", "deck_normal", "consistency_gate", "flow_release_after", "feature_tiles",
            "latency_compensation_s")  # fmt: skip
 _OSQP = ("eps_abs", "eps_rel", "max_iter", "polishing", "scaling")
 _ADAPTIVE = ("gain_start", "ki_over_kp", "growth_per_s", "osc_variance", "window_s", "lowpass_s",

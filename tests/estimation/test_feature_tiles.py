@@ -112,3 +112,16 @@ def test_a_descent_over_the_pad_on_a_weak_deck_texture_is_measured(h0_m):
     assert all(m.valid for m in out[2:]), {m.reason for m in out[2:] if not m.valid}
     x = np.array([m.divergence for m in out[45:]])
     assert abs(x.mean() + 0.3) < 0.005 and x.std() < 0.006
+
+
+def test_the_tiles_are_a_flow_parameter_and_a_config_key():
+    from mjland.config import Config
+    from mjland.estimation.flow import FlowParams, KeyframeFlow
+    from mjland.estimation.intrinsics import Intrinsics
+
+    k = Intrinsics.from_fovy(60.0, W, H)
+    assert KeyframeFlow(k)._matcher_factory().tiles == (4, 4)
+    assert KeyframeFlow(k, params=FlowParams(feature_tiles=1))._matcher_factory().tiles == (1, 1)
+    assert Config().sensor.vision.feature_tiles == FlowParams().feature_tiles
+    with pytest.raises(ValueError, match="feature_tiles"):
+        FlowParams(feature_tiles=0)

@@ -7,16 +7,19 @@ from mjland.config import Config
 
 # A calm marked deck on the grain texture (draw 34 of docs/sweeps/at_sea_ladder_vision.toml, TTAC):
 # from 4.5 m the filter gated out the frames and coasted on a flow 0.5-1.9 1/s off, until a crash.
+# That was the front end with one corner threshold for the frame (sensor.vision.feature_tiles = 1,
+# the only one before 028833c): the pad's corners alone, a short lever for the scale. The filter's
+# release and the gate are tested on that front end; the default's own landing is the last test.
 DRAW = {"sensor": {"kind": "vision"}, "run": {"seed": 914489, "scheme": "ttac"},
         "platform": {"marking": "aruco", "seed": 732414, "texture": "grain", "texture_seed": 9620},
         "wind": {"direction_deg": 13.2506174947068}}  # fmt: skip
 
 
-def _fly(release_after, gate=False):
+def _fly(release_after, gate=False, tiles=1):
     """The draw with the release after ``release_after`` frames (0: never); the gate off unless asked:
     the release is the subject, and the gate's invalid frames are not the gated-out ones counted.
     """
-    vision = {"flow_release_after": release_after, "consistency_gate": gate}
+    vision = {"flow_release_after": release_after, "consistency_gate": gate, "feature_tiles": tiles}
     cfg = Config().with_overrides({**DRAW, "sensor": {"kind": "vision", "vision": vision}})
     parts = build(cfg)
     try:
@@ -47,3 +50,13 @@ def test_with_the_default_gate_the_same_draw_ends_sensor_lost_not_in_a_crash():
     gated, _ = _fly(0, gate=True)
     assert gated["outcome"] == "fault" and gated["fault_reason"] == "sensor lost", gated["outcome"]
     assert gated["touchdown_speed_mps"] is None and gated["failsafe_engagements"] >= 1
+
+
+@pytest.mark.slow
+def test_with_the_default_front_end_the_draw_lands_soft_and_nothing_is_gated_out():
+    """The keyframe's corners topped up per tile (the default) find the grain deck beside the pad:
+    the estimate the filter coasted on never forms, and the landing, gate on, is soft.
+    """
+    default, gated = _fly(0, gate=True, tiles=4)
+    assert default["outcome"] == "touchdown" and default["soft"], default["outcome"]
+    assert gated == 0 and default["failsafe_engagements"] == 0

@@ -27,6 +27,10 @@ class VisionConfig:
     )  # fmt: skip
     method: str = key("lk_keyframe", Choice(FLOW_METHODS), "the image front end's correspondence method")
     keyframe_max_frames: int = key(40, Int(11, 10_000), "the most frames a keyframe is kept")
+    # A marking's strong corners set one threshold for the frame above a weak deck's (docs/vision.md).
+    feature_tiles: int = key(
+        4, Int(1, 16), "the keyframe's corners topped up per tile of an N x N grid (1: none)"
+    )
     slope_window: int = key(40, Int(5, 10_000), "frames in the image estimator's slope fit")
     slope_order: int = key(2, Choice((1, 2), "1: a line, 2: a parabola"), "the order of the slope fit")
     deck_normal: str = key(

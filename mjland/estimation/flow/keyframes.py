@@ -70,7 +70,8 @@ class KeyframeFlow:
         self._k_inv = np.linalg.inv(self._k)
         self.method = method
         self.params = p
-        lk = partial(LucasKanadeMatcher, pyr_levels=p.lk_pyramid_levels)
+        tiles = (p.feature_tiles, p.feature_tiles)
+        lk = partial(LucasKanadeMatcher, pyr_levels=p.lk_pyramid_levels, tiles=tiles)
         factories: dict[str, Callable[[], Any]] = {
             "lk_keyframe": lk,
             "lk_pair": lk,

@@ -25,11 +25,12 @@ class KeyframeObservation:
 class FlowParams:
     """Tuning of the estimator; the defaults are the measured best (docs/vision.md).
 
-    The three that a config sets (``sensor.vision.keyframe_max_frames``, ``slope_window``,
-    ``slope_order``) take their defaults from ``VisionConfig``: defined once.
+    The four that a config sets (``sensor.vision.keyframe_max_frames``, ``feature_tiles``,
+    ``slope_window``, ``slope_order``) take their defaults from ``VisionConfig``: defined once.
     """
 
     keyframe_max_frames: int = VisionConfig.keyframe_max_frames
+    feature_tiles: int = VisionConfig.feature_tiles  # LK only: corners topped up per tile (matchers.py)
     handover_frames: int = 10
     keyframe_max_scale: float = 1.15
     keyframe_min_alive: float = 0.5
@@ -64,6 +65,8 @@ class FlowParams:
             raise ValueError("FlowParams.slope_window: >= 2 for a line, >= 5 for a parabola")
         if not self.keyframe_max_scale > 1.0:
             raise ValueError("FlowParams.keyframe_max_scale: must be > 1")
+        if self.feature_tiles < 1:
+            raise ValueError("FlowParams.feature_tiles: must be >= 1")
         if self.min_inliers < 4:
             raise ValueError("FlowParams.min_inliers: must be >= 4")
 

@@ -78,6 +78,7 @@ class VisionSensor:
         self.camera = Camera(scene.model, v.width, v.height, occluder=DECK_GEOM)
         p = params or FlowParams(
             keyframe_max_frames=v.keyframe_max_frames,
+            feature_tiles=v.feature_tiles,
             slope_window=v.slope_window,
             slope_order=v.slope_order,
         )
