@@ -94,7 +94,7 @@ class LucasKanadeMatcher:
         rows, cols = self.tiles
         if rows * cols <= 1:
             return pts
-        eig = cv2.cornerMinEigenVal(gray, 5, 3)
+        eig = cv2.cornerMinEigenVal(gray, 5, ksize=3)  # as goodFeaturesToTrack(blockSize=5)
         eig[mask == 0] = 0.0
         threshold = self.quality_level * float(eig.max())
         h, w = gray.shape
