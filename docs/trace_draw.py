@@ -6,7 +6,7 @@ flies landing ``i`` of the sweep file (its own seed, or ``--seed``/``--n`` to pi
 draw) and prints, every ``--every`` control steps from ``--start`` to ``--end`` seconds: the
 camera's height above the deck and the vision sensor's estimate of it, the true flow and the
 measured one, the measurement's validity, inliers and reason, whether the failsafe flies,
-and the command ``u``. The outcome is the last line. ``--set SECTION.KEY=VALUE`` (TOML value)
+the command ``u`` and the vehicle's offset from the deck's centre (x, y). The outcome is the last line. ``--set SECTION.KEY=VALUE`` (TOML value)
 changes the draw's configuration, e.g. ``--set sensor.vision.feature_tiles=1``.
 """
 
@@ -53,7 +53,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         ep, scene = parts.episode(), parts.scene
         height = getattr(ep.sensor, "height_estimate_m", None) is not None
-        print("t s | h m | h est m | x true 1/s | x 1/s | valid | inliers | failsafe | u m/s^2 | reason")
+        half = scene.layout.deck_half_extents_m
+        print(f"deck half extents {half[0]:.2f} x {half[1]:.2f} m; xy: the vehicle's offset from the deck's centre")
+        print("t s | h m | h est m | x true 1/s | x 1/s | valid | inliers | failsafe | u m/s^2 | xy m | reason")
         ep.reset()
         k = 0
         while ep.step():
@@ -64,9 +66,10 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             est = ep.sensor.height_estimate_m if height else None
             h_est = "-" if est is None else f"{est:.2f}"
+            off = scene.truth.vehicle_position[:2] - scene.truth.deck_position[:2]
             print(f"{t:.2f} | {scene.truth.height_m:.2f} | {h_est} | {scene.true_flow:+.3f} | "
                   f"{m.divergence:+.3f} | {int(m.valid)} | {m.inliers} | {int(ep.failsafe.engaged)} | "
-                  f"{ep.last_u_mps2:+.2f} | {m.reason}")
+                  f"{ep.last_u_mps2:+.2f} | {off[0]:+.1f} {off[1]:+.1f} | {m.reason}")
         met = ep.metrics(wall_time_s=0.0).to_dict()
         print(f"outcome {met['outcome']}, touchdown {met.get('touchdown_speed_mps')} m/s, soft {met['soft']}")
     finally:
