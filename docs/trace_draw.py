@@ -6,7 +6,8 @@ flies landing ``i`` of the sweep file (its own seed, or ``--seed``/``--n`` to pi
 draw) and prints, every ``--every`` control steps from ``--start`` to ``--end`` seconds: the
 camera's height above the deck and the vision sensor's estimate of it, the true flow and the
 measured one, the measurement's validity, inliers and reason, whether the failsafe flies,
-the command ``u`` and the vehicle's offset from the deck's centre (x, y). The outcome is the last line. ``--set SECTION.KEY=VALUE`` (TOML value)
+the command ``u`` and the vehicle's offset from the deck's centre (x, y). The outcome is the
+last line. ``--set SECTION.KEY=VALUE`` (TOML value)
 changes the draw's configuration, e.g. ``--set sensor.vision.feature_tiles=1``.
 """
 
@@ -54,8 +55,10 @@ def main(argv: list[str] | None = None) -> int:
         ep, scene = parts.episode(), parts.scene
         height = getattr(ep.sensor, "height_estimate_m", None) is not None
         half = scene.layout.deck_half_extents_m
-        print(f"deck half extents {half[0]:.2f} x {half[1]:.2f} m; xy: the vehicle's offset from the deck's centre")
-        print("t s | h m | h est m | x true 1/s | x 1/s | valid | inliers | failsafe | u m/s^2 | xy m | reason")
+        print(f"deck half extents {half[0]:.2f} x {half[1]:.2f} m; "
+              "xy: the vehicle's offset from the deck's centre")
+        print("t s | h m | h est m | x true 1/s | x 1/s | valid | inliers | failsafe | u m/s^2 | xy m"
+              " | reason")
         ep.reset()
         k = 0
         while ep.step():
