@@ -27,9 +27,11 @@ The named getters of the truth (height, flow, deck, attitude, thrusts, ...) are 
 reader object ``Scene.truth`` (``mjland.sim.truth``), offered as the Scene's own too;
 loading the MJCF file in ``mjland.sim.model_file``.
 
-Modules: ``physics`` (Scene: reset, the control step, the substep hooks), ``ending`` (how the
-run ends: the first foot-deck contact and its figures, a tip-over, a physics fault),
-``model_parts`` (what it reads from the model: named parts, rotor geometry, vehicle numbers).
+Modules: ``physics`` (Scene: reset, the control step, the substep hooks), ``substeps`` (the
+hooks of a substep chained into one callable), ``handover`` (what the vehicle keeps from its
+settling hover into the landing), ``ending`` (how the run ends: the first foot-deck contact and
+its figures, a tip-over, a physics fault), ``model_parts`` (what it reads from the model: named
+parts, rotor geometry, vehicle numbers).
 """
 
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control

@@ -17,7 +17,9 @@ from mjland.sim.deck_marking import marking_layout
 from mjland.sim.deck_texture import deck_texture_for, pad_texture_for
 from mjland.sim.model_file import SceneModelError, load_model, substeps_per_control
 from mjland.sim.scene.ending import RunEnding
+from mjland.sim.scene.handover import Settled
 from mjland.sim.scene.model_parts import ModelParts
+from mjland.sim.scene.substeps import HookPart, chain
 from mjland.sim.truth import CAMERA_NAME
 from mjland.sim.vehicle import InnerLoop
 from mjland.sim.world import World, check_part, hooks, world_for
@@ -27,13 +29,6 @@ from mjland.types import LateralCommand
 def _truth(name: str) -> Any:
     """A read-only Scene attribute that is ``Scene.truth.<name>`` (a C-level getter, no Python frame)."""
     return property(attrgetter(f"truth.{name}"), doc=f"``Scene.truth.{name}``.")
-
-
-class _Hook:
-    """A bare ``(model, data)`` callable as a part with one substep hook (``Scene.add_substep_hook``)."""
-
-    def __init__(self, hook: Callable[[mujoco.MjModel, mujoco.MjData], None]):
-        self.substep = hook
 
 
 class Scene:
@@ -94,7 +89,7 @@ class Scene:
             *hooks(world.parts, "substep"), self.ending.watch_contact, *hooks(user, "substep")
         ]
         self._control_hooks = hooks(self.parts, "control_step")
-        self._substep = _chain(self._substep_hooks)
+        self._substep = chain(self._substep_hooks)
         # Views into MjData/MjModel memory (valid for the data's lifetime).
         self._ctrl = d.ctrl
         self._rotor_ctrl = ids.rotor_ctrl
@@ -163,10 +158,10 @@ class Scene:
         """
         if not callable(hook):
             raise TypeError(f"add_substep_hook: expected a callable (model, data) -> None, got {hook!r}")
-        part = _Hook(hook)
+        part = HookPart(hook)
         self.parts.append(part)
         self._substep_hooks.append(part.substep)
-        self._substep = _chain(self._substep_hooks)
+        self._substep = chain(self._substep_hooks)
 
     def on_substep(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """The per-substep hooks (the parts', first contact), as MuJoCo's control callback runs them."""
@@ -220,31 +215,13 @@ class Scene:
         the vehicle is put back at camera height h0 over the deck's centre with hdot = v0;
         what the vehicle settled on its own is kept: its attitude, lateral velocity and
         body rates, the rotors' states, the inner loop's trim, gains and motor model, and
-        what each part's ``hold`` keeps (the IMU's errors and attitude estimate). (The
-        simulated world is uniform in x and y: moving the vehicle back over the centre
-        changes nothing it could sense.)
+        what each part's ``hold`` keeps (the IMU's errors and attitude estimate):
+        ``mjland.sim.scene.handover``. (The simulated world is uniform in x and y: moving the
+        vehicle back over the centre changes nothing it could sense.)
         """
-        d = self.data
-        q, f = self.ids.free_qpos, self.ids.free_dof
-        quat = d.qpos[q + 3 : q + 7].copy()
-        lateral = d.qvel[f : f + 2].copy()
-        rates = d.qvel[f + 3 : f + 6].copy()
-        adr = [int(a) for a in self.model.actuator_actadr[self.ids.rotor_act] if a >= 0]
-        act = [float(d.act[a]) for a in adr]  # the rotors' lag states (none without lag)
-        loop = self.inner_loop
-        kept = (list(loop.flow_integral), list(loop.motor_model), loop.yaw_ref_rad, loop.k_p, loop.k_i,
-                list(loop.specific_force_xy), loop.drag_tilt_rad)
-        held = [h for h in (getattr(p, "hold", _no_hold)() for p in self.parts) if h is not None]
+        settled = Settled.take(self)
         self.reset(h0_m, v0_mps)
-        d.qpos[q + 3 : q + 7] = quat
-        d.qvel[f : f + 2] = lateral
-        d.qvel[f + 3 : f + 6] = rates
-        for a, v in zip(adr, act, strict=True):
-            d.act[a] = v
-        (loop.flow_integral, loop.motor_model, loop.yaw_ref_rad, loop.k_p, loop.k_i,
-         loop.specific_force_xy, loop.drag_tilt_rad) = kept
-        for put_back in held:
-            put_back()
+        settled.put_back(self)
         self.forward()
 
     def forward(self) -> None:
@@ -397,40 +374,6 @@ class Scene:
     heave_tracking_error_m = _truth("heave_tracking_error_m")
     max_heave_tracking_error_m = _truth("max_heave_tracking_error_m")
     foot_deck_contacts = _truth("foot_deck_contacts")
-
-
-def _chain(hooks: list[Callable[[Any, Any], None]]) -> Callable[[Any, Any], None]:
-    """One callable running ``hooks`` in order: written out for the usual few (no loop per substep)."""
-    hs = tuple(hooks)
-    if len(hs) == 3:
-        a, b, c = hs
-
-        def three(m, d):
-            a(m, d)
-            b(m, d)
-            c(m, d)
-
-        return three
-    if len(hs) == 4:
-        a, b, c, e = hs
-
-        def four(m, d):
-            a(m, d)
-            b(m, d)
-            c(m, d)
-            e(m, d)
-
-        return four
-
-    def each(m, d):
-        for h in hs:
-            h(m, d)
-
-    return each
-
-
-def _no_hold() -> None:
-    return None
 
 
 __all__ = ["Scene"]
