@@ -3,7 +3,7 @@
 import pytest
 
 from mjland.compose import build
-from mjland.config import Config
+from mjland.config import Config, VisionConfig
 
 # A calm marked deck on the grain texture (draw 34 of docs/sweeps/at_sea_ladder_vision.toml, TTAC):
 # from 4.5 m the filter gated out the frames and coasted on a flow 0.5-1.9 1/s off, until a crash.
@@ -57,6 +57,6 @@ def test_with_the_default_front_end_the_draw_lands_soft_and_nothing_is_gated_out
     """The keyframe's corners topped up per tile (the default) find the grain deck beside the pad:
     the estimate the filter coasted on never forms, and the landing, gate on, is soft.
     """
-    default, gated = _fly(0, gate=True, tiles=4)
+    default, gated = _fly(0, gate=True, tiles=VisionConfig.feature_tiles)
     assert default["outcome"] == "touchdown" and default["soft"], default["outcome"]
     assert gated == 0 and default["failsafe_engagements"] == 0
