@@ -4,14 +4,16 @@ Each control step (``Episode.step``, or ``observe`` then ``act`` where a policy
 outside supplies ``u``):
 
 1. the sensor measures the optic flow ``x`` (camera image or synthetic truth + noise);
-2. the controller gets the measurement with its ``valid`` flag and returns the vertical
+2. the controller gets the measurement with its ``valid`` flag (cleared while the failsafe,
+   engaged, waits for ``failsafe.release_after_s`` of valid ones) and returns the vertical
    acceleration command ``u`` (timed: ``controller_time_s``); with ``guidance`` the pad
    observation updates the deck-relative estimate here, and with ``timing``
    (``mjland.guidance.timing``, ``guidance.timing``) the touchdown's timing may replace ``u``
    by its hold above the deck (the controller still got every measurement);
 3. the sensor-loss failsafe (``mjland.control.failsafe``) may override ``u``: after
-   ``failsafe.hold_after_s`` of invalid measurements it stops the descent, after
-   ``failsafe.abort_after_s`` in the air the run ends with outcome "fault", reason
+   ``failsafe.hold_after_s`` of invalid measurements it stops the descent, hands back after
+   ``failsafe.release_after_s`` of valid ones, and after ``failsafe.abort_after_s`` in the
+   air without handing back the run ends with outcome "fault", reason
    "sensor lost";
 4. the trajectory and the recorder log the step;
 5. the scene's inner loop turns ``u`` (and the ventral flows, for lateral hold) into
@@ -35,6 +37,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 from mjland.config import Config, RunConfig
 from mjland.control.failsafe import Failsafe
@@ -58,6 +61,8 @@ from mjland.sim.vehicle import flow_for_hold
 from mjland.types import FlowMeasurement, Outcome, StepRecord, record_fields
 
 SENSOR_LOST = "sensor lost"
+# Why the controller sees a valid measurement as invalid: the failsafe still flies that step.
+FAILSAFE_HOLDS_BACK = "failsafe not yet handed back"
 #: The errors a part may raise that end the run as a "fault" (named), not the program.
 FAULTS = (FloatingPointError, ArithmeticError, RuntimeError, ValueError)
 _NAN = math.nan
@@ -213,8 +218,11 @@ class Episode:
 
     def _control(self, meas: FlowMeasurement) -> None:
         """Step 2, the controller's command (timed), then steps 3-6."""
+        seen = meas
+        if meas.valid and self.failsafe.holds_back(True):  # the failsafe will fly this step
+            seen = replace(meas, valid=False, reason=FAILSAFE_HOLDS_BACK)
         t0 = time.perf_counter_ns()
-        u = self.controller.step(meas)
+        u = self.controller.step(seen)
         ctrl_s = (time.perf_counter_ns() - t0) * 1e-9
         self._advance(meas, u, ctrl_s)
 
@@ -348,7 +356,8 @@ def _failsafe_event(failsafe: Failsafe, t_s: float, recorder: Recorder) -> None:
                 f"stopping the descent at up to {failsafe.decel_mps2:.1f} m/s^2")  # fmt: skip
         recorder.log_event(t_s, text, level="WARN")
     elif ev == "released":
-        recorder.log_event(t_s, f"failsafe released: sensor back after {failsafe.released_after_s:.2f} s")
+        recorder.log_event(t_s, f"failsafe released: sensor valid again for {failsafe.release_after_s:.2f} s, "
+                                f"after {failsafe.released_after_s:.2f} s")  # fmt: skip
     elif ev == "lost":
         text = f"{SENSOR_LOST}: no valid measurement for {failsafe.gap_s:.2f} s; the run ends"
         recorder.log_event(t_s, text, level="ERROR")

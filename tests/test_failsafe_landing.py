@@ -111,13 +111,21 @@ def test_synthetic_sensor_dead_from_mid_descent_stops_and_ends_sensor_lost(tmp_p
 
 
 def test_synthetic_sensor_back_after_half_a_second_lands(tmp_path):
-    m = _land_blind(Config(), t_from=5.0, t_to=5.5, out_dir=tmp_path / "back", record=True).metrics
+    r = _land_blind(Config(), t_from=5.0, t_to=5.5, out_dir=tmp_path / "back", record=True)
+    m, traj, fs = r.metrics, r.trajectory, Config().failsafe
     assert m["outcome"] == "touchdown", m
     assert m["touchdown_speed_mps"] <= 0.1
     assert m["failsafe_engagements"] == 1
-    assert m["failsafe_time_s"] == pytest.approx(0.3, abs=0.011)
+    # Engaged from the hold on, and on through release_after_s of valid measurements.
+    assert m["failsafe_time_s"] == pytest.approx(0.5 - fs.hold_after_s + fs.release_after_s, abs=0.011)
+    engaged = traj["failsafe_engaged"].astype(bool)
+    confirming = engaged & traj["measurement_valid"].astype(bool)
+    assert round(confirming.sum() * 0.01, 2) == pytest.approx(fs.release_after_s - 0.01)
+    # The controller was shown those steps as invalid: no adaptation, no solve on them.
+    assert not traj["adapted"][confirming].any() and not traj["solved"][confirming].any()
+    assert traj["solved"][~engaged & traj["measurement_valid"].astype(bool)].any()
     _, texts = _recorded_failsafe(tmp_path / "back" / "recording.rrd")
-    assert any(t.startswith("failsafe released") for t in texts)
+    assert any(t.startswith("failsafe released: sensor valid again for 0.20 s") for t in texts)
 
 
 def test_failsafe_off_keeps_the_old_behaviour():

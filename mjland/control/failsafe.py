@@ -29,12 +29,20 @@ The rule, per control step:
   stopping arithmetic below, ``a_time`` the one that cancels the worst case within half
   the time left before the abort (so a run that ends "sensor lost" ends climbing). The
   lateral hold gets no flow (its ventral flows are stale too) and holds its wind trim.
-- **Valid again**: hand control back to the controller as it is (no reset: a controller
+- **Valid again, while engaged**: a valid measurement is not yet trusted. Until
+  ``release_after_s`` (0.2 s) of them have come in a row the failsafe keeps flying as if
+  blind (``dv``, the height bound and the abort clock go on as above), and
+  ``holds_back(valid)`` tells the loop to show the controller the step as invalid (its
+  command is not flown, so it must not adapt on it). Why: a camera that drifted past the
+  deck's edge sees the ground below it and the flow filter may call one frame of it valid;
+  a descent handed back on that frame reads a height the vehicle is not at.
+- **Then**: hand control back to the controller as it is (no reset: a controller
   that reads the measurement's ``valid`` flag skipped the invalid steps, so its state is
   from before the gap and its next pair of valid steps re-enters its adaptation window). The height bound
   carries the gap: while blind it grew by the fastest climb consistent with what is
   known, ``H += dt max(0, v_up + dv)`` with ``v_up = max(0, x) H``.
-- **Invalid for** ``abort_after_s``: ``lost`` is set; the loop ends the run with outcome
+- **No trusted measurement for** ``abort_after_s`` (invalid, or valid but not yet
+  released): ``lost`` is set; the loop ends the run with outcome
   "fault", fault_reason "sensor lost".
 
 Why it is safe (stopping distance). At engagement the worst case is the true height
@@ -112,6 +120,7 @@ class Failsafe:
         self.h0_max_m = float(h0_max_m)
         self.v0_max_mps = float(v0_max_mps)
         self._hold_steps = math.ceil(config.hold_after_s / self.dt_s - 1e-9)
+        self._release_steps = max(math.ceil(config.release_after_s / self.dt_s - 1e-9), 1)
         self._abort_steps = max(math.ceil(config.abort_after_s / self.dt_s - 1e-9), 1)
         self.reset()
 
@@ -125,7 +134,9 @@ class Failsafe:
         self.height_bound_m = self.h0_max_m
         self._x_last: float | None = None
         self._u_valid = 0.0
-        self._gap = 0  # consecutive invalid steps
+        self._gap = 0  # consecutive steps without a measurement the failsafe trusts
+        self._blind = 0  # consecutive invalid measurements (the sensor's own gap)
+        self._streak = 0  # consecutive valid measurements while engaged
         self._dv = 0.0  # vertical velocity change since the last valid measurement (m/s, + up)
         self._fallen = 0.0  # worst-case height lost since then (m)
         self._h_last = self.h0_max_m
@@ -140,9 +151,22 @@ class Failsafe:
         return self._gap * self.dt_s
 
     @property
+    def release_after_s(self) -> float:
+        """How long the measurements must stay valid, in a row, before control is handed back (s)."""
+        return self._release_steps * self.dt_s
+
+    @property
     def decel_mps2(self) -> float:
         """The deceleration of the current (or last) engagement."""
         return self._accel
+
+    def holds_back(self, valid: bool) -> bool:
+        """Whether this step's measurement, valid or not, is kept from the controller (engaged and not yet released).
+
+        Ask before ``command`` at the same step: the controller should see the step as
+        invalid, since the failsafe, not its command, will fly it.
+        """
+        return self.engaged and not (valid and self._streak + 1 >= self._release_steps)
 
     def command(self, valid: bool, x: float, u: float, accel_z_mps2: float) -> float:
         """The command to fly this step, given the controller's ``u`` (rule in the module docstring).
@@ -151,7 +175,14 @@ class Failsafe:
         """
         self.event = None
         dt = self.dt_s
-        if valid and math.isfinite(x):
+        valid = bool(valid) and math.isfinite(x)
+        if valid and self.engaged and self.config.enabled:
+            self._streak += 1
+            if self._streak < self._release_steps:
+                return self._blind_step(u, accel_z_mps2, sensor_valid=True)
+        if valid:
+            self._streak = 0
+            self._blind = 0
             if self.engaged:
                 self.engaged = False
                 self.event = "released"
@@ -167,10 +198,19 @@ class Failsafe:
             self._fallen = 0.0
             self._u_valid = u
             return u
-        st = self.stats
-        st.invalid_steps += 1
+        self._streak = 0
+        return self._blind_step(u, accel_z_mps2, sensor_valid=False)
+
+    def _blind_step(self, u: float, accel_z_mps2: float, *, sensor_valid: bool) -> float:
+        """A step flown without a trusted measurement: invalid, or valid but not yet released."""
+        st, dt = self.stats, self.dt_s
+        if sensor_valid:
+            self._blind = 0
+        else:
+            st.invalid_steps += 1
+            self._blind += 1
+            st.longest_gap_steps = max(st.longest_gap_steps, self._blind)
         self._gap += 1
-        st.longest_gap_steps = max(st.longest_gap_steps, self._gap)
         # f_z is the specific force over the period just flown: dv now covers up to this instant.
         self._dv += (accel_z_mps2 - self.g) * dt
         self._fallen += (self._v_down - self._dv) * dt

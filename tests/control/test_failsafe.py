@@ -13,7 +13,7 @@ import math
 import pytest
 from purity import heavy_imports
 
-from mjland.config import H0_MAX_M, V0_MAX_MPS, FailsafeConfig
+from mjland.config import H0_MAX_M, V0_MAX_MPS, ConfigError, FailsafeConfig
 from mjland.control.failsafe import Failsafe
 
 G = 9.81
@@ -115,17 +115,74 @@ def test_short_gaps_do_not_engage_and_the_command_is_not_lowered():
     assert fs.engaged and fs.event == "engaged" and fs.stats.engagements == 1
 
 
-def test_hands_back_at_the_first_valid_measurement():
-    fs = Failsafe(FailsafeConfig(), dt_s=DT, gravity_mps2=G, clearance_m=CLEARANCE)
+def _engaged(config=DEFAULT_FAILSAFE, invalid_steps=50):
+    fs = Failsafe(config, dt_s=DT, gravity_mps2=G, clearance_m=CLEARANCE)
     fs.command(True, -0.3, 0.2, G)
-    for _ in range(50):
+    for _ in range(invalid_steps):
         fs.command(False, -0.3, -1.0, G)
     assert fs.engaged
+    return fs
+
+
+def test_hands_back_after_release_after_s_of_valid_measurements_in_a_row():
+    fs = _engaged()
+    n = round(DEFAULT_FAILSAFE.release_after_s / DT)
+    assert n == 20
+    for _ in range(n - 1):
+        assert fs.holds_back(True) and fs.holds_back(False)
+        assert fs.command(True, -0.2, -0.7, G) != -0.7  # still the failsafe's command
+        assert fs.engaged and fs.event is None
+    assert not fs.holds_back(True) and fs.holds_back(False)  # the 20th valid one would release
+    assert fs.command(True, -0.2, -0.7, G) == -0.7
+    assert fs.event == "released" and not fs.engaged
+    assert fs.released_after_s == pytest.approx(0.5 + 0.19)  # the gap and the wait for the streak
+    assert fs.release_after_s == pytest.approx(0.2)
+    assert fs.stats.engaged_steps == 50 - 19 + 19  # from the 20th invalid step on, and while confirming
+    assert fs.stats.longest_gap_steps == 50  # the sensor's own gap
+    assert fs.stats.invalid_steps == 50
+
+
+def test_one_valid_frame_among_invalid_ones_does_not_hand_back():
+    fs = _engaged()
+    for _ in range(10):
+        fs.command(True, -0.05, -2.0, G)  # a frame or a few called valid (the ground past the deck)
+        for _ in range(3):
+            fs.command(False, -0.05, -2.0, G)
+        assert fs.engaged
+    assert fs.stats.engagements == 1
+    assert fs.stats.longest_gap_steps == 50  # each valid frame ends the sensor's own gap
+
+
+def test_a_flickering_sensor_still_ends_the_run_at_the_abort():
+    fs = _engaged(FailsafeConfig(abort_after_s=1.0))
+    k = 0
+    while not fs.lost:
+        fs.command(k % 6 != 5, -0.3, -1.0, G)  # five valid frames, one invalid, ...
+        k += 1
+        assert fs.gap_s <= 1.0 + 1e-9
+    assert fs.engaged and fs.gap_s == pytest.approx(1.0) and fs.event == "lost"
+
+
+def test_release_after_zero_hands_back_at_the_first_valid_measurement():
+    fs = _engaged(FailsafeConfig(release_after_s=0.0))
+    assert not fs.holds_back(True)
     assert fs.command(True, -0.2, -0.7, G) == -0.7
     assert fs.event == "released" and not fs.engaged
     assert fs.released_after_s == pytest.approx(0.5)
-    assert fs.stats.engaged_steps == 50 - 19  # from the 20th invalid step (0.2 s) on
-    assert fs.stats.longest_gap_steps == 50
+
+
+def test_the_command_while_confirming_is_the_blind_command():
+    # The same accelerometer readings give the same commands, valid or not, until released.
+    a, b = _engaged(), _engaged()
+    for k in range(19):
+        accel = G + 0.3 * math.sin(k)
+        assert a.command(True, -0.2, -0.7, accel) == b.command(False, -0.2, -0.7, accel)
+    assert a.height_bound_m == b.height_bound_m
+
+
+def test_release_must_fit_before_the_abort():
+    with pytest.raises(ConfigError, match="failsafe.abort_after_s"):
+        FailsafeConfig(hold_after_s=0.2, release_after_s=0.3, abort_after_s=0.5)
 
 
 def test_recovered_sensor_lands_on_the_controller_again():

@@ -170,14 +170,20 @@ class FailsafeConfig:
     """The sensor-loss failsafe of the landing loop (mjland/control/failsafe.py: the rule and its arithmetic).
 
     After ``hold_after_s`` of consecutive invalid measurements it overrides the controller
-    and stops the descent (at most ``max_accel_mps2`` upward); it hands back at the first
-    valid measurement; after ``abort_after_s`` without one the run ends as a "fault".
+    and stops the descent (at most ``max_accel_mps2`` upward); it hands back after
+    ``release_after_s`` of valid measurements in a row; after ``abort_after_s`` without
+    control handed back the run ends as a "fault".
     """
 
     enabled: bool = key(True, Flag(), "the failsafe watches the measurements")
     hold_after_s: float = key(0.2, Real(0.0, 2.0), "invalid measurements this long stop the descent (s)")
     abort_after_s: float = key(
         3.0, Real(0.0, 60.0, lo_open=True), "no valid measurement this long ends the run as a fault (s)"
+    )
+    # One valid frame among invalid ones is often the camera seeing something else (the
+    # ground past the deck's edge); a run of them is the sensor back.
+    release_after_s: float = key(
+        0.2, Real(0.0, 2.0), "valid measurements this long in a row hand control back (s; 0: the first)"
     )
     # 1.3 kg x (g + 15) = 32 N of the rotors' 52 N, leaving attitude authority.
     max_accel_mps2: float = key(15.0, Real(2.0, 30.0), "the most upward acceleration of the stop (m/s^2)")
@@ -188,9 +194,10 @@ class FailsafeConfig:
 
     def __post_init__(self):
         check_keys(self, "failsafe")
-        if self.abort_after_s <= self.hold_after_s:
+        if self.abort_after_s <= self.hold_after_s + self.release_after_s:
             raise ConfigError(
-                f"failsafe.abort_after_s: must be > failsafe.hold_after_s ({self.hold_after_s}), "
+                f"failsafe.abort_after_s: must be > failsafe.hold_after_s + failsafe.release_after_s "
+                f"({self.hold_after_s + self.release_after_s:g}), "
                 f"got {self.abort_after_s!r}"
             )
 
