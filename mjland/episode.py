@@ -356,8 +356,9 @@ def _failsafe_event(failsafe: Failsafe, t_s: float, recorder: Recorder) -> None:
                 f"stopping the descent at up to {failsafe.decel_mps2:.1f} m/s^2")  # fmt: skip
         recorder.log_event(t_s, text, level="WARN")
     elif ev == "released":
-        recorder.log_event(t_s, f"failsafe released: sensor valid again for {failsafe.release_after_s:.2f} s, "
-                                f"after {failsafe.released_after_s:.2f} s")  # fmt: skip
+        text = (f"failsafe released: sensor valid again for {failsafe.release_after_s:.2f} s, "
+                f"after {failsafe.released_after_s:.2f} s")  # fmt: skip
+        recorder.log_event(t_s, text)
     elif ev == "lost":
         text = f"{SENSOR_LOST}: no valid measurement for {failsafe.gap_s:.2f} s; the run ends"
         recorder.log_event(t_s, text, level="ERROR")

@@ -161,7 +161,7 @@ class Failsafe:
         return self._accel
 
     def holds_back(self, valid: bool) -> bool:
-        """Whether this step's measurement, valid or not, is kept from the controller (engaged and not yet released).
+        """Whether this step's measurement is kept from the controller (engaged, not yet released).
 
         Ask before ``command`` at the same step: the controller should see the step as
         invalid, since the failsafe, not its command, will fly it.
