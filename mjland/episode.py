@@ -360,7 +360,7 @@ def _failsafe_event(failsafe: Failsafe, t_s: float, recorder: Recorder) -> None:
                 f"after {failsafe.released_after_s:.2f} s")  # fmt: skip
         recorder.log_event(t_s, text)
     elif ev == "lost":
-        text = f"{SENSOR_LOST}: no valid measurement for {failsafe.gap_s:.2f} s; the run ends"
+        text = f"{SENSOR_LOST}: no measurement trusted for {failsafe.gap_s:.2f} s; the run ends"
         recorder.log_event(t_s, text, level="ERROR")
 
 

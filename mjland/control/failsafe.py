@@ -147,7 +147,7 @@ class Failsafe:
 
     @property
     def gap_s(self) -> float:
-        """How long the measurements have been invalid (s; 0 while valid)."""
+        """How long since the last measurement the failsafe trusted (s; 0 while flying on them)."""
         return self._gap * self.dt_s
 
     @property
@@ -176,40 +176,38 @@ class Failsafe:
         self.event = None
         dt = self.dt_s
         valid = bool(valid) and math.isfinite(x)
-        if valid and self.engaged and self.config.enabled:
-            self._streak += 1
-            if self._streak < self._release_steps:
-                return self._blind_step(u, accel_z_mps2, sensor_valid=True)
-        if valid:
-            self._streak = 0
-            self._blind = 0
-            if self.engaged:
-                self.engaged = False
-                self.event = "released"
-                self.released_after_s = self.gap_s
-            self._gap = 0
-            # The speed now is x times the height now; the bound then moves on to the next step.
-            self._x_last = x
-            self._h_last = self.height_bound_m
-            self._v_down = max(0.0, -x) * self.height_bound_m
-            self._v_up = max(0.0, x) * self.height_bound_m
-            self.height_bound_m = max(self.height_bound_m * math.exp(x * dt), self.clearance_m)
-            self._dv = 0.0
-            self._fallen = 0.0
-            self._u_valid = u
-            return u
-        self._streak = 0
-        return self._blind_step(u, accel_z_mps2, sensor_valid=False)
-
-    def _blind_step(self, u: float, accel_z_mps2: float, *, sensor_valid: bool) -> float:
-        """A step flown without a trusted measurement: invalid, or valid but not yet released."""
-        st, dt = self.stats, self.dt_s
-        if sensor_valid:
-            self._blind = 0
-        else:
+        if not valid:
+            st = self.stats
             st.invalid_steps += 1
+            self._streak = 0
             self._blind += 1
             st.longest_gap_steps = max(st.longest_gap_steps, self._blind)
+            return self._blind_step(u, accel_z_mps2)
+        self._blind = 0
+        if self.engaged and self.config.enabled:
+            self._streak += 1
+            if self._streak < self._release_steps:
+                return self._blind_step(u, accel_z_mps2)
+        self._streak = 0
+        if self.engaged:
+            self.engaged = False
+            self.event = "released"
+            self.released_after_s = self.gap_s
+        self._gap = 0
+        # The speed now is x times the height now; the bound then moves on to the next step.
+        self._x_last = x
+        self._h_last = self.height_bound_m
+        self._v_down = max(0.0, -x) * self.height_bound_m
+        self._v_up = max(0.0, x) * self.height_bound_m
+        self.height_bound_m = max(self.height_bound_m * math.exp(x * dt), self.clearance_m)
+        self._dv = 0.0
+        self._fallen = 0.0
+        self._u_valid = u
+        return u
+
+    def _blind_step(self, u: float, accel_z_mps2: float) -> float:
+        """A step flown without a trusted measurement: invalid, or valid but not yet released."""
+        dt = self.dt_s
         self._gap += 1
         # f_z is the specific force over the period just flown: dv now covers up to this instant.
         self._dv += (accel_z_mps2 - self.g) * dt
@@ -224,7 +222,7 @@ class Failsafe:
             return max(u, self._u_valid)
         if not self.engaged:
             self._engage()
-        st.engaged_steps += 1
+        self.stats.engaged_steps += 1
         a = self._accel
         return min(max(K_V * (self._target - self._dv), -a), a)
 

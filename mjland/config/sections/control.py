@@ -178,7 +178,7 @@ class FailsafeConfig:
     enabled: bool = key(True, Flag(), "the failsafe watches the measurements")
     hold_after_s: float = key(0.2, Real(0.0, 2.0), "invalid measurements this long stop the descent (s)")
     abort_after_s: float = key(
-        3.0, Real(0.0, 60.0, lo_open=True), "no valid measurement this long ends the run as a fault (s)"
+        3.0, Real(0.0, 60.0, lo_open=True), "this long without handing back ends the run as a fault (s)"
     )
     # One valid frame among invalid ones is often the camera seeing something else (the
     # ground past the deck's edge); a run of them is the sensor back.
